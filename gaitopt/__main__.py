@@ -1,0 +1,7 @@
+"""Allow ``python -m gaitopt``."""
+
+import sys
+
+from gaitopt.cli import main
+
+sys.exit(main())

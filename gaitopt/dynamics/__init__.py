@@ -1,0 +1,1 @@
+"""Symbolic rigid-body dynamics of the biped: CasADi code over the Pinocchio model."""

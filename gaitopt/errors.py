@@ -1,0 +1,37 @@
+"""Exception types shared across gaitopt.
+
+The CLI maps them to exit codes: :class:`InputError` -> 2,
+:class:`SolveError` -> 1 (see :mod:`gaitopt.cli`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class GaitoptError(Exception):
+    """Base class of all errors raised deliberately by gaitopt."""
+
+
+class InputError(GaitoptError):
+    """Bad user input: missing/invalid file, bad option value, unwritable path.
+
+    The message should be one line; the CLI prints it as
+    ``gaitopt: error: <message>`` on stderr and exits with status 2.
+    """
+
+
+class SolveError(GaitoptError):
+    """An optimisation failed or its result could not be verified (exit 1).
+
+    Attributes:
+        problem: optional name/identifier of the problem that failed.
+        report: dict of diagnostic details (solver status, residuals, ...).
+    """
+
+    def __init__(self, message: str, problem: Any = None,
+                 report: dict | None = None) -> None:
+        """Store the one-line ``message`` plus optional ``problem`` and ``report``."""
+        super().__init__(message)
+        self.problem = problem
+        self.report: dict = dict(report) if report else {}

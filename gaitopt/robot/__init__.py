@@ -1,0 +1,1 @@
+"""The robot: parameter file, URDF generation, Pinocchio models and the leg relabeling."""

@@ -1,0 +1,170 @@
+"""The biped: its parameters, its Pinocchio models and the facts a gait problem needs.
+
+Two Pinocchio models of the same URDF:
+
+* ``chain``: fixed base, 15 revolute joints ``q = (q0, q1..q14)`` rooted at the stance toe (joint 1 is
+  the passive toe, hanging from the world at the origin). Used for single support (flat foot: q0 = 0;
+  toe rotation: q0 free).
+* ``floating``: a free-flyer at the stance toe plus the 14 motorised joints (the toe joint is locked:
+  keeping both would give the same axis twice and a singular mass matrix; the toe angle becomes part of
+  the base orientation). Used for the impact (paper eq. (12), X = (X0, alpha0, q) in R^20).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from gaitopt.errors import InputError
+from gaitopt.robot.params import RobotParams, load_params
+from gaitopt.robot.urdf import AXIS_SIGN, JOINT_NAMES, generate_urdf, joint_limits
+
+NQ = 15  #: chain coordinates (toe + 14 motorised)
+NA = 14  #: motorised joints
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per-joint bounds of the chain, arrays of shape (15,): angles (rad), speeds (rad/s), torques (N.m)."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    torque: np.ndarray
+
+
+class Biped:
+    """A 7-body, 15-joint biped built from a parameter file and its generated URDF."""
+
+    def __init__(self, params: RobotParams, urdf_path: Path):
+        self.params = params
+        self.urdf_path = Path(urdf_path)
+        try:
+            self.chain = pin.buildModelFromUrdf(str(self.urdf_path))
+        except Exception as e:  # pinocchio raises ValueError / RuntimeError on a bad file
+            raise InputError(f"cannot build a model from {self.urdf_path}: {e}") from None
+        names = tuple(self.chain.names[1:])
+        if names != JOINT_NAMES:
+            raise InputError(f"{self.urdf_path}: joints {names} are not the biped chain {JOINT_NAMES}")
+        full = pin.buildModelFromUrdf(str(self.urdf_path), pin.JointModelFreeFlyer())
+        self.floating = pin.buildReducedModel(full, [full.getJointId("toe")], pin.neutral(full))
+
+    # --- names and sizes ---------------------------------------------------------------------------
+    joint_names = JOINT_NAMES
+    actuated_names = JOINT_NAMES[1:]
+
+    @cached_property
+    def mass(self) -> float:
+        """Total mass (kg), from the Pinocchio model."""
+        return float(sum(I.mass for I in self.chain.inertias))
+
+    @property
+    def gravity(self) -> float:
+        return self.params.gravity
+
+    @property
+    def friction(self) -> float:
+        return self.params.friction
+
+    @property
+    def foot_length(self) -> float:
+        return self.params.foot_length
+
+    @property
+    def foot_width(self) -> float:
+        return self.params.foot_width
+
+    @property
+    def hip_spacing(self) -> float:
+        return self.params.pelvis["hip_spacing"].value
+
+    def axis(self, name: str) -> str:
+        """The axis letter (x, y, z) of a chain joint."""
+        kind = "toe" if name == "toe" else name[3:]
+        return self.params.joints[kind].axis
+
+    @cached_property
+    def limits(self) -> Limits:
+        p = self.params
+        lo, hi = zip(*(joint_limits(p, n) for n in JOINT_NAMES))
+        kinds = ["toe"] + [n[3:] for n in JOINT_NAMES[1:]]
+        return Limits(np.array(lo), np.array(hi),
+                      np.array([p.joints[k].velocity.value for k in kinds]),
+                      np.array([p.joints[k].torque.value for k in kinds]))
+
+    def frame_id(self, name: str, model: pin.Model | None = None) -> int:
+        model = self.chain if model is None else model
+        if not model.existFrame(name):
+            raise InputError(f"unknown frame {name!r}")
+        return model.getFrameId(name)
+
+    # --- relabeling (paper eqs. (15)-(17)) -------------------------------------------------------------
+    @cached_property
+    def relabel_matrix(self) -> np.ndarray:
+        """E (14 x 14): new motorised coordinates from the old ones after the legs swap roles.
+
+        Reversing the chain maps joint k to joint 15 - k (k = 1..14) and negates its angle; mirroring in
+        the sagittal plane negates the angle of x and z (roll, yaw) axes again. Hence
+        ``q'_k = s_k q_{15-k}`` with s = -1 for pitch (y) joints and +1 for roll and yaw joints.
+        E is an involution (E E = I). Proven geometrically in tests/test_robot_relabel.py.
+        """
+        E = np.zeros((NA, NA))
+        for k in range(NA):
+            E[k, NA - 1 - k] = AXIS_SIGN[self.axis(self.actuated_names[k])]
+        return E
+
+    def relabel(self, q: np.ndarray, v: np.ndarray | None = None):
+        """(q, v) of the chain (15,) at the end of a step -> the next step's start, with q0 = 0, v0 = 0.
+
+        ``v`` must be the post-impact chain velocity relative to the landing foot (which is at rest)."""
+        E = self.relabel_matrix
+        qn = np.concatenate([[0.0], E @ np.asarray(q)[1:]])
+        if v is None:
+            return qn
+        return qn, np.concatenate([[0.0], E @ np.asarray(v)[1:]])
+
+    # --- pinocchio helpers -------------------------------------------------------------------------------
+    def floating_q(self, q: np.ndarray) -> np.ndarray:
+        """Floating-base configuration (21,) of the chain configuration q (15,): base at the toe, rotated
+        by q0 about y."""
+        quat = pin.Quaternion(pin.utils.rotate("y", float(q[0])))
+        return np.concatenate([[0.0, 0.0, 0.0], quat.coeffs(), q[1:]])
+
+    def floating_v(self, v: np.ndarray) -> np.ndarray:
+        """Floating-base velocity (20,) of the chain velocity v (15,): base twist = rotation about the
+        toe line at q0dot (local frame of the base, whose origin is on the toe line)."""
+        return np.concatenate([[0.0, 0.0, 0.0, 0.0, float(v[0]), 0.0], v[1:]])
+
+    def neutral(self) -> np.ndarray:
+        return np.zeros(NQ)
+
+    def random_q(self, rng: np.random.Generator) -> np.ndarray:
+        """A configuration drawn uniformly within the joint limits."""
+        return rng.uniform(self.limits.lower, self.limits.upper)
+
+
+def urdf_path_for(params_path: Path) -> Path:
+    """The generated URDF lives beside its parameter file, with the same stem."""
+    return Path(params_path).with_suffix(".urdf")
+
+
+def load_biped(params_path: str | Path) -> Biped:
+    """Load a parameter file and its committed URDF. Raises InputError if the URDF is missing."""
+    params = load_params(params_path)
+    urdf = urdf_path_for(params.path)
+    if not urdf.exists():
+        raise InputError(f"{urdf} missing: run `python scripts/generate_urdf.py {params.path}`")
+    return Biped(params, urdf)
+
+
+def default_params_path() -> Path:
+    from gaitopt.provenance import problems_dir
+
+    return problems_dir() / "hydroid" / "hydroid.toml"
+
+
+__all__ = ["Biped", "Limits", "load_biped", "urdf_path_for", "generate_urdf", "NQ", "NA", "default_params_path"]

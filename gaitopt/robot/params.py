@@ -1,0 +1,230 @@
+"""Robot parameter file: loading, validation and provenance.
+
+A parameter file (TOML) is the single source of truth for a biped of the paper's structure: 7 rigid
+bodies (2 feet, 2 shanks, 2 thighs, 1 trunk), per leg a 3-DoF ankle (twist z, roll x, pitch y), a knee
+(y) and a 3-DoF hip (pitch y, roll x, yaw z), plus a passive toe joint (y) at the stance foot's tip.
+Every numeric entry is a table ``{value, unit, source}`` so that each number can be traced.
+
+Bad files raise :class:`gaitopt.errors.InputError` with a one-line message naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from gaitopt.errors import InputError
+
+#: The joints of one leg, in chain order from the foot to the trunk, and the passive toe.
+LEG_JOINTS = ("ankle_twist", "ankle_roll", "ankle_pitch", "knee", "hip_pitch", "hip_roll", "hip_yaw")
+JOINT_KINDS = ("toe",) + LEG_JOINTS
+BODY_KINDS = ("foot", "shank", "thigh", "trunk")
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+@dataclass(frozen=True)
+class Param:
+    """One number with its unit and provenance."""
+
+    value: float
+    unit: str
+    source: str
+
+
+@dataclass(frozen=True)
+class BodyParams:
+    """Mass (kg), centre of mass along the segment (fraction of its length from the proximal joint) and
+    radii of gyration about the centre of mass (fractions of the segment length)."""
+
+    mass: Param
+    gyration_transverse: Param
+    gyration_longitudinal: Param
+    com_fraction: Param | None = None
+
+
+@dataclass(frozen=True)
+class JointParams:
+    """A revolute joint: axis name (x, y, z), angle limits (rad, stance-leg convention), velocity
+    limit (rad/s), torque limit (N.m), and whether it is motorised."""
+
+    axis: str
+    lower: Param
+    upper: Param
+    velocity: Param
+    torque: Param
+    actuated: bool = True
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Everything the URDF generator and the gait problems need, with provenance."""
+
+    name: str
+    path: Path
+    robot: dict[str, Param]
+    foot: dict[str, Param]
+    pelvis: dict[str, Param]
+    segments: dict[str, Param]
+    bodies: dict[str, BodyParams]
+    joints: dict[str, JointParams]
+    sections: tuple[str, ...] = field(default=("robot", "foot", "pelvis", "segments"))
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of the 7 body masses (kg)."""
+        b = self.bodies
+        return 2 * (b["foot"].mass.value + b["shank"].mass.value + b["thigh"].mass.value) + b["trunk"].mass.value
+
+    @property
+    def gravity(self) -> float:
+        return self.robot["gravity"].value
+
+    @property
+    def friction(self) -> float:
+        return self.robot["friction"].value
+
+    @property
+    def foot_length(self) -> float:
+        return self.foot["length"].value
+
+    @property
+    def foot_width(self) -> float:
+        return self.foot["width"].value
+
+    def all_params(self):
+        """Yield ``(dotted_name, Param)`` for every number in the file (for printing provenance)."""
+        for sec in self.sections:
+            for k, p in getattr(self, sec).items():
+                yield f"{sec}.{k}", p
+        for bname, b in self.bodies.items():
+            for k in ("mass", "com_fraction", "gyration_transverse", "gyration_longitudinal"):
+                p = getattr(b, k)
+                if p is not None:
+                    yield f"bodies.{bname}.{k}", p
+        for jname, j in self.joints.items():
+            for k in ("lower", "upper", "velocity", "torque"):
+                yield f"joints.{jname}.{k}", getattr(j, k)
+
+
+_REQUIRED = {
+    "robot": ("height", "total_mass", "gravity", "friction"),
+    "foot": ("length", "width", "ankle_height", "ankle_to_heel"),
+    "pelvis": ("hip_spacing",),
+    "segments": ("shank_length", "thigh_length", "trunk_length"),
+}
+_POSITIVE = {"robot.height", "robot.total_mass", "robot.gravity", "robot.friction", "foot.length",
+             "foot.width", "foot.ankle_height", "foot.ankle_to_heel", "pelvis.hip_spacing",
+             "segments.shank_length", "segments.thigh_length", "segments.trunk_length"}
+
+
+def _param(raw, where: str, positive: bool = False, nonnegative: bool = False) -> Param:
+    if raw is None:
+        raise InputError(f"{where}: missing")
+    if not isinstance(raw, dict) or "value" not in raw:
+        raise InputError(f"{where}: expected a table {{value, unit, source}}")
+    unknown = set(raw) - {"value", "unit", "source"}
+    if unknown:
+        raise InputError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
+    v = raw["value"]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise InputError(f"{where}.value: expected a finite number, got {v!r}")
+    if positive and v <= 0:
+        raise InputError(f"{where}.value: must be > 0, got {v!r}")
+    if nonnegative and v < 0:
+        raise InputError(f"{where}.value: must be >= 0, got {v!r}")
+    if not raw.get("source"):
+        raise InputError(f"{where}.source: missing provenance")
+    return Param(float(v), str(raw.get("unit", "")), str(raw["source"]))
+
+
+def _section(doc: dict, name: str) -> dict[str, Param]:
+    raw = doc.get(name)
+    if not isinstance(raw, dict):
+        raise InputError(f"{name}: missing section")
+    unknown = set(raw) - set(_REQUIRED[name]) - ({"name"} if name == "robot" else set())
+    if unknown:
+        raise InputError(f"{name}.{sorted(unknown)[0]}: unknown field")
+    return {k: _param(raw.get(k), f"{name}.{k}", positive=f"{name}.{k}" in _POSITIVE) for k in _REQUIRED[name]}
+
+
+def _body(raw, name: str) -> BodyParams:
+    where = f"bodies.{name}"
+    if not isinstance(raw, dict):
+        raise InputError(f"{where}: missing body")
+    allowed = {"mass", "com_fraction", "gyration_transverse", "gyration_longitudinal"}
+    unknown = set(raw) - allowed
+    if unknown:
+        raise InputError(f"{where}.{sorted(unknown)[0]}: unknown field")
+    com = None
+    if name != "foot":
+        com = _param(raw.get("com_fraction"), f"{where}.com_fraction", nonnegative=True)
+    return BodyParams(
+        mass=_param(raw.get("mass"), f"{where}.mass", positive=True),
+        gyration_transverse=_param(raw.get("gyration_transverse"), f"{where}.gyration_transverse", positive=True),
+        gyration_longitudinal=_param(raw.get("gyration_longitudinal"), f"{where}.gyration_longitudinal",
+                                     positive=True),
+        com_fraction=com,
+    )
+
+
+def _joint(raw, name: str) -> JointParams:
+    where = f"joints.{name}"
+    if not isinstance(raw, dict):
+        raise InputError(f"{where}: missing joint")
+    unknown = set(raw) - {"axis", "actuated", "lower", "upper", "velocity", "torque"}
+    if unknown:
+        raise InputError(f"{where}.{sorted(unknown)[0]}: unknown field")
+    axis = raw.get("axis")
+    if axis not in AXES:
+        raise InputError(f"{where}.axis: expected one of x, y, z, got {axis!r}")
+    j = JointParams(
+        axis=axis,
+        lower=_param(raw.get("lower"), f"{where}.lower"),
+        upper=_param(raw.get("upper"), f"{where}.upper"),
+        velocity=_param(raw.get("velocity"), f"{where}.velocity", positive=True),
+        torque=_param(raw.get("torque"), f"{where}.torque", nonnegative=True),
+        actuated=bool(raw.get("actuated", True)),
+    )
+    if j.lower.value >= j.upper.value:
+        raise InputError(f"{where}: lower limit {j.lower.value} must be below upper limit {j.upper.value}")
+    return j
+
+
+def load_params(path: str | Path) -> RobotParams:
+    """Read and validate a robot parameter file.
+
+    Raises InputError (one line, naming the field) for a missing file, bad TOML, a missing, non-finite
+    or negative number, an unknown body or joint, or body masses that do not add up to
+    ``robot.total_mass`` (within 1 g).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read robot parameter file {path}: {e.strerror or e}") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"{path}: invalid TOML: {e}") from None
+    unknown = set(doc) - {"robot", "foot", "pelvis", "segments", "bodies", "joints"}
+    if unknown:
+        raise InputError(f"{sorted(unknown)[0]}: unknown section in {path.name}")
+    sections = {name: _section(doc, name) for name in _REQUIRED}
+    raw_bodies = doc.get("bodies", {})
+    for b in raw_bodies:
+        if b not in BODY_KINDS:
+            raise InputError(f"bodies.{b}: unknown body (expected {', '.join(BODY_KINDS)})")
+    bodies = {b: _body(raw_bodies.get(b), b) for b in BODY_KINDS}
+    raw_joints = doc.get("joints", {})
+    for j in raw_joints:
+        if j not in JOINT_KINDS:
+            raise InputError(f"joints.{j}: unknown joint (expected {', '.join(JOINT_KINDS)})")
+    joints = {j: _joint(raw_joints.get(j), j) for j in JOINT_KINDS}
+    params = RobotParams(name=str(doc["robot"].get("name", path.stem)), path=path, bodies=bodies,
+                         joints=joints, **sections)
+    declared = params.robot["total_mass"].value
+    if abs(params.total_mass - declared) > 1e-3:
+        raise InputError(f"bodies: masses sum to {params.total_mass:.4f} kg, robot.total_mass is {declared} kg")
+    return params

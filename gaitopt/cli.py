@@ -20,11 +20,8 @@ from gaitopt.provenance import repo_root
 
 SUBCOMMANDS: list[str] = [
     "gaitopt.cli:add_model_parser",
-    # To be added later (one module each, exposing add_parser(subparsers)):
-    # "gaitopt.<module>:add_parser",   # solve
-    # "gaitopt.<module>:add_parser",   # plot
-    # "gaitopt.<module>:add_parser",   # sweep
-    # "gaitopt.<module>:add_parser",   # reproduce
+    "gaitopt.solve.cli:add_parser",
+    "gaitopt.plot.cli:add_parser",
 ]
 
 

@@ -8,7 +8,7 @@ world axes, with moments about the stance toe O_s (the world origin, centre of t
 Function                          inputs -> outputs                            paper
 ================================  ===========================================  ============================
 ``inverse_dynamics``              q, v, a -> tau (15,), wrench (6,)            NE(q, qd, qdd), (1), (4)
-``flat_contact``                  wrench -> g (7,) >= 0                        f_z > 0, friction, ZMP (3)
+``flat_contact``                  wrench -> g (6,) >= 0                        f_z > 0, friction, ZMP (3)
 ``toe_contact``                   wrench -> g (4,) >= 0                        f_z > 0, friction, ZMP (11)
 ``zmp``                           wrench -> (x, y)                             (2)
 ``com``                           q -> c (3,)
@@ -47,6 +47,12 @@ def _sym(name, n):
     return ca.SX.sym(name, n)
 
 
+def friction_cone(fx, fy, fz, mu, eps):
+    """mu f_z - sqrt(f_x^2 + f_y^2 + eps^2) >= 0: inside the Coulomb cone, with a margin of at most eps
+    (same units as the force) that keeps the gradient non-zero at the apex."""
+    return mu * fz - ca.sqrt(fx**2 + fy**2 + eps**2)
+
+
 class BipedDynamics:
     """CasADi Functions of a :class:`~gaitopt.robot.model.Biped`, built once and cached."""
 
@@ -69,7 +75,8 @@ class BipedDynamics:
     def flat_contact(self) -> ca.Function:
         """Flat-foot contact conditions, each >= 0 (N, N^2, N.m):
 
-        f_z; mu^2 f_z^2 - f_x^2 - f_y^2 (friction cone); and the ZMP (3) in the rectangle
+        f_z; mu f_z - sqrt(f_x^2 + f_y^2 + eps^2) (friction cone, smoothed on the safe side by
+        eps = 1e-3 N so that its gradient never vanishes); and the ZMP (3) in the rectangle
         x in [-L_p, 0], y in [-l_p/2, l_p/2], multiplied through by f_z:
         m_y, L_p f_z - m_y, l_p/2 f_z - m_x, l_p/2 f_z + m_x.
         """
@@ -90,8 +97,7 @@ class BipedDynamics:
         return ca.Function("toe_contact", [w], [g], ["wrench"], ["g"])
 
     def _cone(self, w):
-        mu = self.biped.friction
-        return mu**2 * w[2] ** 2 - w[0] ** 2 - w[1] ** 2
+        return friction_cone(w[0], w[1], w[2], self.biped.friction, 1e-3)
 
     @cached_property
     def zmp(self) -> ca.Function:

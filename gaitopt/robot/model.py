@@ -52,6 +52,8 @@ class Biped:
             raise InputError(f"{self.urdf_path}: joints {names} are not the biped chain {JOINT_NAMES}")
         full = pin.buildModelFromUrdf(str(self.urdf_path), pin.JointModelFreeFlyer())
         self.floating = pin.buildReducedModel(full, [full.getJointId("toe")], pin.neutral(full))
+        for m in (self.chain, self.floating):
+            m.gravity.linear = np.array([0.0, 0.0, -params.gravity])
 
     # --- names and sizes ---------------------------------------------------------------------------
     joint_names = JOINT_NAMES

@@ -136,6 +136,8 @@ def _param(raw, where: str, positive: bool = False, nonnegative: bool = False) -
         raise InputError(f"{where}.value: must be >= 0, got {v!r}")
     if not raw.get("source"):
         raise InputError(f"{where}.source: missing provenance")
+    if "unit" not in raw or not isinstance(raw["unit"], str):
+        raise InputError(f"{where}.unit: missing unit")
     return Param(float(v), str(raw.get("unit", "")), str(raw["source"]))
 
 
@@ -185,8 +187,10 @@ def _joint(raw, name: str) -> JointParams:
         upper=_param(raw.get("upper"), f"{where}.upper"),
         velocity=_param(raw.get("velocity"), f"{where}.velocity", positive=True),
         torque=_param(raw.get("torque"), f"{where}.torque", nonnegative=True),
-        actuated=bool(raw.get("actuated", True)),
+        actuated=raw.get("actuated", True),
     )
+    if not isinstance(j.actuated, bool):
+        raise InputError(f"{where}.actuated: expected true or false, got {j.actuated!r}")
     if j.lower.value >= j.upper.value:
         raise InputError(f"{where}: lower limit {j.lower.value} must be below upper limit {j.upper.value}")
     return j
@@ -212,6 +216,12 @@ def load_params(path: str | Path) -> RobotParams:
     if unknown:
         raise InputError(f"{sorted(unknown)[0]}: unknown section in {path.name}")
     sections = {name: _section(doc, name) for name in _REQUIRED}
+    name = doc["robot"].get("name", path.stem)
+    if not isinstance(name, str):
+        raise InputError(f"robot.name: expected a string, got {name!r}")
+    for sec in ("bodies", "joints"):
+        if not isinstance(doc.get(sec, {}), dict):
+            raise InputError(f"{sec}: expected a table of {sec}")
     raw_bodies = doc.get("bodies", {})
     for b in raw_bodies:
         if b not in BODY_KINDS:
@@ -222,7 +232,7 @@ def load_params(path: str | Path) -> RobotParams:
         if j not in JOINT_KINDS:
             raise InputError(f"joints.{j}: unknown joint (expected {', '.join(JOINT_KINDS)})")
     joints = {j: _joint(raw_joints.get(j), j) for j in JOINT_KINDS}
-    params = RobotParams(name=str(doc["robot"].get("name", path.stem)), path=path, bodies=bodies,
+    params = RobotParams(name=name, path=path, bodies=bodies,
                          joints=joints, **sections)
     declared = params.robot["total_mass"].value
     if abs(params.total_mass - declared) > 1e-3:

@@ -138,7 +138,7 @@
     <child link="st_hip_l1"/>
     <origin xyz="0 0 0.294" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="0.52" velocity="7" effort="157"/>
+    <limit lower="-0.52" upper="1.6" velocity="7" effort="157"/>
   </joint>
   <joint name="st_hip_roll" type="revolute">
     <parent link="st_hip_l1"/>
@@ -173,7 +173,7 @@
     <child link="sw_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.52" upper="1.6" velocity="7" effort="157"/>
+    <limit lower="-1.6" upper="0.52" velocity="7" effort="157"/>
   </joint>
   <joint name="sw_knee" type="revolute">
     <parent link="sw_thigh"/>

@@ -1,0 +1,69 @@
+"""``gaitopt plot RESULT.json [--out DIR]``: the paper's Figs. 4-8 of a saved result, as PNG and PDF.
+
+This module stays cheap to import; matplotlib and pinocchio are imported by the handler.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from gaitopt.errors import InputError
+
+#: figure kind -> (module, function); files are ``<stem>_<kind>.png`` and ``.pdf``
+FIGURES = {
+    "stick": ("gaitopt.plot.stick", "plot_stick"),
+    "grf": ("gaitopt.plot.forces", "plot_forces"),
+    "zmp": ("gaitopt.plot.zmp", "plot_zmp"),
+    "torques": ("gaitopt.plot.joints", "plot_torques"),
+    "angles": ("gaitopt.plot.joints", "plot_angles"),
+}
+
+
+def add_parser(subparsers) -> None:
+    """Register ``gaitopt plot``."""
+    p = subparsers.add_parser(
+        "plot", help="draw the figures of a result file (PNG + PDF)",
+        description="Draw the stick diagram, ground reaction force, ZMP, joint torques and joint angles "
+                    "of a result file written by `gaitopt solve` (no re-solve). Writes "
+                    "<stem>_{" + ",".join(FIGURES) + "}.png and .pdf.")
+    p.add_argument("path", metavar="PATH", help="result JSON file")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="output directory, created if missing (default: the directory of PATH)")
+    p.set_defaults(handler=_run_plot)
+
+
+def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
+    """Load ``result_path``, draw every figure and write it to ``out_dir``; return the written paths.
+
+    All input is validated (result file, URDF, parameter file) before any file is written.
+    """
+    import importlib
+
+    from gaitopt.plot.kinematics import load_plot_model
+    from gaitopt.plot.result import load_result
+    from gaitopt.plot.save import save_figure
+
+    res = load_result(result_path)
+    model = load_plot_model(res.urdf)
+    if res.joint_names is not None and tuple(res.joint_names) != model.joint_names:
+        raise InputError(f"{res.path}: model.joint_names do not match the joints of {model.urdf}")
+    out = Path(out_dir) if out_dir is not None else res.path.parent
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output path is not a directory: {out}")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise InputError(f"cannot create output directory {out}: {e.strerror}") from None
+
+    written: list[Path] = []
+    for kind, (module, func) in FIGURES.items():
+        fig = getattr(importlib.import_module(module), func)(res, model)
+        written += save_figure(fig, out, f"{res.stem}_{kind}")
+    return written
+
+
+def _run_plot(args: argparse.Namespace) -> int:
+    for p in make_figures(args.path, args.out):
+        print(p)
+    return 0

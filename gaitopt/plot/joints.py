@@ -1,0 +1,105 @@
+"""Joint torques (paper Fig. 7) and joint angles (Fig. 8) vs time, with their limits.
+
+The grid has one row per joint kind (ankle twist, roll, pitch, knee, hip pitch, roll, yaw), the stance
+(right) leg on the left and the swing (left) leg on the right; the angle figure adds the passive toe.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitopt.plot.kinematics import PlotModel
+from gaitopt.plot.result import Result
+from gaitopt.plot.save import mark_phases, new_figure
+from gaitopt.robot.params import LEG_JOINTS
+from gaitopt.robot.urdf import JOINT_NAMES
+
+LIMIT_STYLE = dict(color="tab:red", ls="--", lw=1.0)
+
+
+def _pretty(name: str) -> str:
+    if name == "toe":
+        return "toe (passive)"
+    side = "stance" if name.startswith("st_") else "swing"
+    return f"{side} {name[3:].replace('_', ' ')}"
+
+
+def _grid(fig, rows: int):
+    axs = fig.subplots(rows, 2, sharex=True, squeeze=False)
+    for ax in axs[-1]:
+        ax.set_xlabel("time (s)")
+    return axs
+
+
+def _panel(ax, t, y, lo, hi, bounds, name, unit, index, symbol="q", show_limits=True):
+    ax.plot(t, y, color="tab:blue", lw=1.4)
+    if show_limits:
+        ax.axhline(lo, **LIMIT_STYLE)
+        ax.axhline(hi, **LIMIT_STYLE)
+    mark_phases(ax, bounds)
+    ax.set_title(f"${symbol}_{{{index}}}$ {_pretty(name)}", fontsize=9, loc="left")
+    ax.set_ylabel(unit, fontsize=8)
+    ax.tick_params(labelsize=7.5)
+    ax.grid(True, alpha=0.3)
+
+
+def _legend(fig, bounds, what: str):
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="tab:blue", lw=1.4, label=what),
+               Line2D([], [], label="limits", **LIMIT_STYLE)]
+    if bounds:
+        from gaitopt.plot.save import PHASE_STYLE
+
+        handles.append(Line2D([], [], label="flat \u2192 toe", **PHASE_STYLE))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=9)
+
+
+def plot_torques(res: Result, model: PlotModel):
+    """14 panels: the motorised joints' torques with +-limit."""
+    t, bounds = res.t, res.phase_boundaries()
+    fig = new_figure(10.0, 13.0)
+    axs = _grid(fig, len(LEG_JOINTS))
+    for r, kind in enumerate(LEG_JOINTS):
+        for c, side in enumerate(("st", "sw")):
+            name = f"{side}_{kind}"
+            j = JOINT_NAMES.index(name)
+            lim, y = model.torque[j], res.tau[:, j]
+            ax = axs[r, c]
+            _panel(ax, t, y, -lim, lim, bounds, name, "torque (N·m)", j, symbol="\\tau")
+            peak = float(np.max(np.abs(y)))
+            ax.set_title(f"peak {peak:.1f} N·m = {100 * peak / lim:.0f}% of ±{lim:g}" if lim > 0
+                         else f"peak {peak:.1f} N·m", fontsize=8, loc="right", color="0.3")
+            ax.set_ylim(-1.1 * max(lim, peak), 1.1 * max(lim, peak))
+    fig.suptitle(f"Joint torques \u2014 {res.title()}\nleft: stance (right) leg, right: swing (left) leg")
+    _legend(fig, bounds, "torque")
+    return fig
+
+
+def plot_angles(res: Result, model: PlotModel):
+    """15 panels: every chain angle (deg) with its limits; the passive toe in the last row."""
+    t, bounds = res.t, res.phase_boundaries()
+    q, lo, hi = np.degrees(res.q), np.degrees(model.lower), np.degrees(model.upper)
+    fig = new_figure(10.0, 14.0)
+    axs = _grid(fig, len(LEG_JOINTS) + 1)
+    for r, kind in enumerate(LEG_JOINTS):
+        for c, side in enumerate(("st", "sw")):
+            j = JOINT_NAMES.index(f"{side}_{kind}")
+            _panel(axs[r, c], t, q[:, j], lo[j], hi[j], bounds, JOINT_NAMES[j], "angle (deg)", j)
+    _panel(axs[-1, 0], t, q[:, 0], lo[0], hi[0], bounds, "toe", "angle (deg)", 0)
+    ax = axs[-1, 1]  # gait summary in the spare cell
+    ax.axis("off")
+    ax.set_xlabel("")
+    lines = [res.title()]
+    if res.durations:
+        lines.append("durations: " + ", ".join(f"{k} {v:.3f} s" for k, v in res.durations.items()))
+    if res.step_width is not None:
+        lines.append(f"step width {res.step_width:.3f} m")
+    if res.status is not None:
+        lines.append(f"status: {res.status}" + (f" ({res.method})" if res.method else ""))
+    ax.text(0.02, 0.9, "\n".join(lines), transform=ax.transAxes, va="top", fontsize=8.5)
+    axs[-2, 1].xaxis.set_tick_params(labelbottom=True)  # the cell below it is empty
+    axs[-2, 1].set_xlabel("time (s)")
+    fig.suptitle(f"Joint angles \u2014 {res.title()}\nleft: stance (right) leg, right: swing (left) leg")
+    _legend(fig, bounds, "angle")
+    return fig

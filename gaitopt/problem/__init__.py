@@ -1,0 +1,5 @@
+"""Gait problems: phases, events, constraints and costs by name (transcription-independent)."""
+
+from gaitopt.problem.gait import FLAT, GAITS, TOE, GaitProblem, Phase, gait_a
+
+__all__ = ["GaitProblem", "Phase", "FLAT", "TOE", "GAITS", "gait_a"]

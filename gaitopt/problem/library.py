@@ -1,0 +1,146 @@
+"""The standard constraints and costs of the paper (Section IV-A, eq. (34)), as term factories.
+
+Each factory takes the biped (for limits and sizes) and returns a named term; gait factories in
+:mod:`gaitopt.problem.gait` compose them. Units and scales are given in each docstring.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint
+
+SWING_CORNERS = ("sw_sole_fl", "sw_sole_fr", "sw_sole_bl", "sw_sole_br")
+STANCE_CORNERS = ("st_sole_fl", "st_sole_fr", "st_sole_bl", "st_sole_br")
+
+
+def _mg(biped) -> float:
+    return biped.mass * biped.gravity
+
+
+# ----------------------------------------------------------------------------- path constraints ------
+def torque_limits(biped) -> PathConstraint:
+    """|Gamma_j| <= Gamma_j^max for the 14 motorised joints (N.m; scale: the limit)."""
+    lim = biped.limits.torque[1:]
+    return PathConstraint("torque", lambda c: c.tau[1:], -lim, lim, lim, doc="actuator torque limits")
+
+
+def joint_angle_limits(biped) -> PathConstraint:
+    """Joint angle limits of q1..q14 (rad; scale 1 rad)."""
+    lo, hi = biped.limits.lower[1:], biped.limits.upper[1:]
+    return PathConstraint("joint_angle", lambda c: c.q[1:], lo, hi, 1.0, doc="joint ranges")
+
+
+def joint_velocity_limits(biped) -> PathConstraint:
+    """|qdot_j| <= qdot_j^max for the 14 motorised joints (rad/s; scale: the limit)."""
+    lim = biped.limits.velocity[1:]
+    return PathConstraint("joint_velocity", lambda c: c.v[1:], -lim, lim, lim, doc="actuator speed limits")
+
+
+def flat_foot_contact(biped) -> PathConstraint:
+    """Unilateral force, friction cone and ZMP in the sole, eq. (3): ``flat_contact(wrench) >= 0`` (6 rows)
+    (scales m g for forces, m g L_p for moments)."""
+    mg = _mg(biped)
+    L = biped.foot_length
+    scale = np.array([mg, mg, mg * L, mg * L, mg * L, mg * L])
+    return PathConstraint("flat_contact", lambda c: c.dyn.flat_contact(c.wrench), 0.0, np.inf, scale,
+                          phases=("flat",), doc="f_z >= 0, friction cone, ZMP in the foot (3)")
+
+
+def toe_line_contact(biped) -> PathConstraint:
+    """Unilateral force, friction cone and ZMP on the toe line, eq. (11)."""
+    mg = _mg(biped)
+    L = biped.foot_length
+    scale = np.array([mg, mg, mg * L, mg * L])
+    return PathConstraint("toe_contact", lambda c: c.dyn.toe_contact(c.wrench), 0.0, np.inf, scale,
+                          phases=("toe",), doc="f_z >= 0, friction cone, ZMP on the toe line (11)")
+
+
+def passive_toe(biped) -> PathConstraint:
+    """Gamma_0 = 0 in the toe-rotation subphase: no moment about the toe line, eq. (6) (N.m)."""
+    return PathConstraint("passive_toe", lambda c: c.tau[0], 0.0, 0.0, _mg(biped) * biped.foot_length,
+                          phases=("toe",), doc="m_Gy = 0 (6)")
+
+
+def swing_clearance(biped, height: float) -> PathConstraint:
+    """Sole corners of the swing foot above ``height * (4 sigma (1 - sigma))^2`` (m): on or above the
+    ground throughout the step, ``height`` above it at mid-step (sigma = normalised step time). Not imposed
+    at the step's ends, where the foot is flat on the ground by periodicity and ``landing_flat``."""
+
+    def fn(c):
+        floor = height * (4 * c.sigma * (1 - c.sigma)) ** 2
+        return ca.vertcat(*[c.position(f)[2] - floor for f in SWING_CORNERS])
+
+    return PathConstraint("swing_clearance", fn, 0.0, np.inf, 0.01, doc=f"swing foot clearance {height} m",
+                          interior=True)
+
+
+# ----------------------------------------------------------------------------- events ----------------
+def landing_flat() -> EventConstraint:
+    """The swing foot lands flat: sole height 0 and its z axis vertical (m, -)."""
+
+    def fn(e):
+        R = e.rotation("sw_sole")
+        return ca.vertcat(e.position("sw_sole")[2], R[0, 2], R[1, 2])
+
+    return EventConstraint("landing_flat", fn, 0.0, 0.0, np.array([0.01, 0.01, 0.01]), doc="swing foot flat at T")
+
+
+def step_speed() -> EventConstraint:
+    """Average speed v = d / T, d the swing toe's x at landing (m)."""
+    return EventConstraint("speed", lambda e: e.position("sw_toe")[0] - e.speed * e.T, 0.0, 0.0, 0.01,
+                           doc="d = v T")
+
+
+def impact_equations(biped) -> EventConstraint:
+    """Rigid inelastic impact (12): M (V+ - V-) = J' I and J V+ = 0 (N.s and m/s)."""
+    mg = _mg(biped)
+    scale = np.concatenate([np.full(20, 0.1 * mg * 0.05), np.full(6, 0.01)])
+    return EventConstraint("impact", lambda e: e.dyn.impact_residual(e.q_end, e.v_end, e.V_plus, e.impulse),
+                           0.0, 0.0, scale, doc="impact model (12)")
+
+
+def impulse_validity(biped) -> EventConstraint:
+    """Impulse on the landing foot: I_z >= 0 and inside the friction cone (N.s), the cone smoothed on
+    the safe side by 1e-3 N.s (see :func:`gaitopt.dynamics.symbolic.friction_cone`)."""
+    from gaitopt.dynamics.symbolic import friction_cone
+
+    mu = biped.friction
+
+    def fn(e):
+        I = e.impulse
+        return ca.vertcat(I[2], friction_cone(I[0], I[1], I[2], mu, 1e-3))
+
+    return EventConstraint("impulse", fn, 0.0, np.inf, np.array([1.0, 1.0]), doc="I_z >= 0, friction cone")
+
+
+def rear_foot_takeoff(frames=STANCE_CORNERS) -> EventConstraint:
+    """The rear (old stance) foot leaves the ground after the impact: vertical post-impact velocity of
+    its sole points >= 0 (m/s)."""
+    return EventConstraint("rear_takeoff",
+                           lambda e: ca.vertcat(*[e.post_impact_velocity(f)[2] for f in frames]),
+                           0.0, np.inf, 0.01, doc="rear foot does not push into the ground")
+
+
+def periodicity() -> EventConstraint:
+    """Relabeled post-impact state = initial state, q1..q14 and their rates (15)-(17). The toe
+    coordinate of the next step is zero by construction (the new stance foot is flat)."""
+
+    def fn(e):
+        qn, vn = e.dyn.relabel(e.q_end, e.v_plus_chain)
+        return ca.vertcat(qn[1:] - e.q_start[1:], vn[1:] - e.v_start[1:])
+
+    return EventConstraint("periodicity", fn, 0.0, 0.0, 0.01, doc="cyclic gait, legs swap roles")
+
+
+def trunk_roll_zero() -> EventConstraint:
+    """Trunk frontal inclination zero at the double support (the paper's choice, Section III-A2)."""
+    return EventConstraint("trunk_roll_zero", lambda e: e.rotation("trunk_center")[2, 1], 0.0, 0.0, 0.01,
+                           doc="trunk roll = 0 at impact")
+
+
+# ----------------------------------------------------------------------------- costs -----------------
+def torque_squared() -> CostTerm:
+    """Gamma' Gamma over the 14 motorised joints (N^2.m^2), eq. (34) once divided by d."""
+    return CostTerm("torque_squared", lambda c: ca.sumsqr(c.tau[1:]), doc="(1/d) int Gamma'Gamma dt (34)")

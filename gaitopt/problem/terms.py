@@ -1,0 +1,174 @@
+"""Named pieces of a gait problem: path constraints, event constraints and cost terms.
+
+A term is a small dataclass holding a function of a *context* and its bounds. Path terms see a
+:class:`NodeContext` (one collocation point: q, v, a and what the model derives from them), event terms
+an :class:`EventContext` (the end of the step, the impact and the start of the next step). Terms are
+registered by name on a :class:`~gaitopt.problem.gait.GaitProblem`, so that results report each one.
+
+Every term carries a ``scale``: the NLP imposes ``lb/scale <= g/scale <= ub/scale`` and the verification
+reports violations in those units (e.g. torques as a fraction of their limit, forces per m g).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass
+class NodeContext:
+    """Symbols of one collocation point of a phase.
+
+    q, v, a: chain coordinates, velocities, accelerations (15,), rad, rad/s, rad/s^2.
+    s: normalised time in the phase [0, 1]; sigma: normalised time in the whole step [0, 1].
+    tau (15,), wrench (6,): inverse dynamics (N.m; N and N.m about the stance toe, world axes).
+    """
+
+    dyn: object  # gaitopt.dynamics.symbolic.BipedDynamics
+    q: ca.SX
+    v: ca.SX
+    a: ca.SX
+    s: ca.SX
+    sigma: ca.SX
+
+    @cached_property
+    def _id(self):
+        return self.dyn.inverse_dynamics(self.q, self.v, self.a)
+
+    @property
+    def tau(self):
+        return self._id[0]
+
+    @property
+    def wrench(self):
+        return self._id[1]
+
+    def position(self, frame: str):
+        """World position (3,) of a named frame."""
+        return self.dyn.placement(frame)(self.q)[0]
+
+    def rotation(self, frame: str):
+        """World rotation (3, 3) of a named frame."""
+        return self.dyn.placement(frame)(self.q)[1]
+
+    def velocity(self, frame: str):
+        """World linear velocity (3,) of a named frame's origin."""
+        return self.dyn.velocity(frame)(self.q, self.v)[0]
+
+
+@dataclass
+class EventContext:
+    """Symbols of the step's end, the impact and the next step's start.
+
+    q_end, v_end: chain state just before the impact (15,); V_plus (20,): floating-base velocity just
+    after it; impulse (6,) on the landing foot (N.s, N.m.s, world axes, about its toe); q_start,
+    v_start: the step's initial chain state (15,); T: step duration (s); speed: imposed speed (m/s).
+    """
+
+    dyn: object
+    q_end: ca.MX
+    v_end: ca.MX
+    V_plus: ca.MX
+    impulse: ca.MX
+    q_start: ca.MX
+    v_start: ca.MX
+    T: ca.MX
+    speed: float
+
+    def position(self, frame: str, q=None):
+        return self.dyn.placement(frame)(self.q_end if q is None else q)[0]
+
+    def rotation(self, frame: str, q=None):
+        return self.dyn.placement(frame)(self.q_end if q is None else q)[1]
+
+    def post_impact_velocity(self, frame: str):
+        """World linear velocity of a frame just after the impact."""
+        return self.dyn.floating_velocity(frame)(self.q_end, self.V_plus)[0]
+
+    @property
+    def v_plus_chain(self):
+        """Post-impact joint rates relative to the landing foot, as a chain velocity (15,), toe part 0."""
+        return ca.vertcat(0, self.V_plus[6:])
+
+
+@dataclass
+class PathConstraint:
+    """lb <= fn(ctx) <= ub at every collocation point of the phases named (all if None)."""
+
+    name: str
+    fn: Callable[[NodeContext], ca.SX]
+    lb: np.ndarray | float
+    ub: np.ndarray | float
+    scale: np.ndarray | float = 1.0
+    phases: tuple[str, ...] | None = None
+    doc: str = ""
+    #: not imposed at the step's first and last points (where other constraints already fix the
+    #: quantity: imposing it twice would make the active constraints linearly dependent)
+    interior: bool = False
+
+    def applies(self, phase: str) -> bool:
+        return self.phases is None or phase in self.phases
+
+
+@dataclass
+class EventConstraint:
+    """lb <= fn(ctx) <= ub once per step (at the impact / step junction)."""
+
+    name: str
+    fn: Callable[[EventContext], ca.MX]
+    lb: np.ndarray | float
+    ub: np.ndarray | float
+    scale: np.ndarray | float = 1.0
+    doc: str = ""
+
+
+@dataclass
+class CostTerm:
+    """weight * (1/d) * integral of fn(ctx) dt over the phases named (all if None); d the step length."""
+
+    name: str
+    fn: Callable[[NodeContext], ca.SX]
+    weight: float = 1.0
+    phases: tuple[str, ...] | None = None
+    doc: str = ""
+
+    def applies(self, phase: str) -> bool:
+        return self.phases is None or phase in self.phases
+
+
+@dataclass
+class Registry:
+    """Terms by name, in insertion order; adding a name twice is an error."""
+
+    items: dict = field(default_factory=dict)
+
+    def add(self, term):
+        if term.name in self.items:
+            raise ValueError(f"{type(term).__name__} {term.name!r} already registered")
+        self.items[term.name] = term
+        return term
+
+    def remove(self, name: str):
+        del self.items[name]
+
+    def __iter__(self):
+        return iter(self.items.values())
+
+    def __getitem__(self, name):
+        return self.items[name]
+
+    def __contains__(self, name):
+        return (name.name if hasattr(name, "name") else name) in self.items
+
+    def names(self):
+        return list(self.items)
+
+
+def bounds_vector(term, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lb, ub, scale) of a term broadcast to its size n."""
+    f = lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy()  # noqa: E731
+    return f(term.lb), f(term.ub), f(term.scale)

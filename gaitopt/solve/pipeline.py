@@ -1,0 +1,106 @@
+"""Solve a gait: first guess, the paper's splines, direct transcription warm-started from them,
+then independent verification.
+
+    problem = gait_a(1.0)
+    outcome = solve_gait(problem, method="dt", nodes=20)
+    outcome.status            # "optimal" only if Ipopt converged *and* the verification passed
+
+Stages (each timed; the symbolic build is reported apart from the solve):
+1. a first guess by inverse kinematics of the double support (:mod:`gaitopt.transcription.guess`);
+2. the paper's parameterisation (``spline``) solved from it;
+3. for ``method="dt"``: Hermite-Simpson direct transcription, initialised by sampling the spline
+   solution on the mesh (its optimum can only be lower: the spline trajectories are feasible for it);
+4. :func:`gaitopt.verify.verify` re-checks the optimum with Pinocchio on a 4x finer grid.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gaitopt.errors import InputError
+from gaitopt.transcription.guess import impact_guess, swing_trajectory
+from gaitopt.transcription.hermite_simpson import HermiteSimpson
+from gaitopt.transcription.nlp import NLPResult, solve, transcribe
+from gaitopt.transcription.spline import PaperSpline
+
+METHODS = {"dt": HermiteSimpson, "spline": PaperSpline}
+WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
+
+
+@dataclass
+class Stage:
+    """One NLP solve: its method, build and solve times (s), Ipopt's statistics and cost (N^2.m.s)."""
+
+    method: str
+    nodes: int
+    build_time: float
+    result: NLPResult
+
+    def stats(self) -> dict:
+        r = self.result
+        return {"method": self.method, "nodes": self.nodes, "status": r.status, "success": r.success,
+                "iterations": r.iterations, "wall_time_s": r.wall_time, "build_time_s": self.build_time,
+                "cost": r.cost, "max_scaled_violation": r.max_scaled_violation}
+
+
+@dataclass
+class Outcome:
+    problem: object
+    method: str
+    nodes: int
+    stages: list[Stage]
+    trajectory: object
+    report: object  # gaitopt.verify.VerificationReport
+    values: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def final(self) -> Stage:
+        return self.stages[-1]
+
+    @property
+    def status(self) -> str:
+        if not self.final.result.success:
+            return "not_converged"
+        if not self.report.passed:
+            return "verification_failed"
+        return "optimal"
+
+
+def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=None) -> tuple[Stage, object]:
+    opts = dict(WARM_START_OPTIONS if warm else {})
+    opts.update(ipopt_options or {})
+    tp = transcribe(problem, method, opts)
+    method.guess_from(problem, tp.layout, guess_traj, guess_values)
+    for name, value in guess_values.items():
+        if name in tp.layout:
+            tp.layout.set_initial(name, value)
+    res = solve(tp)
+    return Stage(method.name, getattr(method, "N", getattr(method, "M", 0)), tp.build_time, res), tp
+
+
+def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
+               ipopt_options: dict | None = None, verify_factor: int = 4) -> Outcome:
+    """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring."""
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
+    if not isinstance(nodes, int) or nodes < 4:
+        raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
+    from gaitopt.verify import verify
+
+    first = swing_trajectory(problem)
+    spline = PaperSpline(spline_nodes or nodes)
+    st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False, ipopt_options=ipopt_options)
+    stages = [st_sp]
+    traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
+    if method == "dt" and st_sp.result.success:
+        dt = HermiteSimpson(nodes)
+        carry = {k: v for k, v in values.items() if k.startswith("impact.") or k.endswith(".integral")}
+        st_dt, _ = _stage(problem, dt, traj, carry, warm=True, ipopt_options=ipopt_options)
+        stages.append(st_dt)
+        traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
+    report = verify(problem, traj, values["impact.V_plus"].ravel(), values["impact.impulse"].ravel(),
+                    factor=verify_factor)
+    return Outcome(problem, method, nodes, stages, traj, report, values)

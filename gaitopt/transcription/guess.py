@@ -1,0 +1,87 @@
+"""Initial guesses: a double-support configuration by inverse kinematics and a swing trajectory.
+
+The first guess of a gait needs no earlier solution: the double-support configuration q_f (both feet
+flat, swing toe at (d, w, 0), trunk upright, no twist) comes from a small IK problem solved with Ipopt;
+the step then goes from q_i = E q_f to q_f with the swing knee and hip bent to lift the foot. Any
+method can start from the resulting :class:`~gaitopt.transcription.base.Trajectory`.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from gaitopt.errors import SolveError
+from gaitopt.robot.model import NQ
+from gaitopt.transcription.base import Trajectory
+
+
+def nominal_step(speed: float) -> tuple[float, float]:
+    """A plausible step length (m) and duration (s) at ``speed``: the paper's 0.39 m in 0.39 s at 1 m/s,
+    with the length growing like sqrt(speed)."""
+    d = 0.39 * np.sqrt(speed)
+    return d, d / speed
+
+
+def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02):
+    """q (15,) with both feet flat, the swing toe at (step_length, step_width, 0), the trunk upright,
+    midway between the feet, its hips ``crouch`` m below the height of straight legs."""
+    b, dyn = problem.biped, problem.dyn
+    w = b.hip_spacing if step_width is None else step_width
+    q = ca.MX.sym("q", NQ)
+    p_sw, R_sw = dyn.placement("sw_toe")(q)
+    p_tr, R_tr = dyn.placement("trunk_center")(q)
+    seg = b.params.segments
+    leg = seg["shank_length"].value + seg["thigh_length"].value
+    z_hip = b.params.foot["ankle_height"].value + np.sqrt(leg**2 - (step_length / 2) ** 2) - crouch
+    upright = lambda R: ca.vertcat(R[0, 1], R[0, 2], R[1, 2])  # noqa: E731  (R = I near the identity)
+    g = ca.vertcat(p_sw - ca.DM([step_length, w, 0.0]), upright(R_sw), upright(R_tr),
+                   p_tr[2] - z_hip, p_tr[1] - w / 2, q[0])
+    lo, hi = b.limits.lower.copy(), b.limits.upper.copy()
+    solver = ca.nlpsol("ik", "ipopt", {"x": q, "f": ca.sumsqr(q), "g": g},
+                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
+    x0 = np.zeros(NQ)
+    x0[[4, 11]] = -0.3, 0.3  # knees bent
+    sol = solver(x0=x0, lbx=lo, ubx=hi, lbg=0, ubg=0)
+    if not solver.stats()["success"]:
+        raise SolveError(f"inverse kinematics of the double support failed ({solver.stats()['return_status']})")
+    return np.array(sol["x"]).ravel()
+
+
+def swing_trajectory(problem, step_length: float | None = None, duration: float | None = None,
+                     lift: float = 0.5) -> Trajectory:
+    """A smooth step from E q_f to q_f, swing knee flexed by ``lift`` rad at mid-step (single phase,
+    or split evenly over the problem's phases)."""
+    b = problem.biped
+    d0, T0 = nominal_step(problem.speed)
+    d = step_length or d0
+    T = duration or d / problem.speed
+    qf = double_support(problem, d)
+    qi = b.relabel(qf)
+    bump = np.zeros(NQ)
+    names = list(b.joint_names)
+    bump[names.index("sw_knee")] = lift
+    bump[names.index("sw_hip_pitch")] = -lift / 2
+    bump[names.index("sw_ankle_pitch")] = -lift / 2
+
+    def sampler(t):
+        s = np.clip(np.asarray(t) / T, 0, 1)[:, None]
+        # minimum-jerk blend and a sin^2 bump: zero velocity at both ends
+        blend = 10 * s**3 - 15 * s**4 + 6 * s**5
+        dblend = (30 * s**2 - 60 * s**3 + 30 * s**4) / T
+        ddblend = (60 * s - 180 * s**2 + 120 * s**3) / T**2
+        bm, dbm, ddbm = np.sin(np.pi * s) ** 2, np.pi * np.sin(2 * np.pi * s) / T, 2 * np.pi**2 * np.cos(2 * np.pi * s) / T**2
+        q = qi + blend * (qf - qi) + bm * bump
+        v = dblend * (qf - qi) + dbm * bump
+        a = ddblend * (qf - qi) + ddbm * bump
+        return q, v, a
+
+    n = len(problem.phases)
+    return Trajectory({ph.name: T / n for ph in problem.phases}, sampler, np.linspace(0, T, 11))
+
+
+def impact_guess(problem, trajectory: Trajectory) -> dict:
+    """V+ and the impulse from the impact map at the trajectory's end."""
+    q, v, _ = trajectory.sample(np.array([trajectory.T]))
+    Vp, imp = problem.dyn.impact(q[0], v[0])
+    return {"impact.V_plus": np.array(Vp), "impact.impulse": np.array(imp)}

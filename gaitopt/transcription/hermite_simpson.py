@@ -1,0 +1,144 @@
+"""Direct transcription by Hermite-Simpson collocation, in inverse-dynamics form (``--method dt``).
+
+The points of a phase are its N + 1 knots and N midpoints, in time order; at each point the decision
+variables are z = (q, v, a) (45,): states and the acceleration "control". Torques and the ground wrench
+follow from the RNEA at every point (no forward dynamics). With h = T / N, the separated Hermite-Simpson
+rule for qdot = v, vdot = a imposes on each interval (knots k, k+1, midpoint m):
+
+    q_m = (q_k + q_k+1)/2 + h/8 (v_k - v_k+1),        v_m = (v_k + v_k+1)/2 + h/8 (a_k - a_k+1),
+    q_k+1 - q_k = h/6 (v_k + 4 v_m + v_k+1),           v_k+1 - v_k = h/6 (a_k + 4 a_m + a_k+1).
+
+So q is a C1 piecewise cubic (Hermite in q, v), v a C1 piecewise cubic (Hermite in v, a) and a a
+piecewise quadratic through (a_k, a_m, a_k+1); the three agree at knots and midpoints. Path constraints
+are imposed at every point, the cost integrated by Simpson's rule (4th order). Because each point's
+variables are its own, the path constraints' derivatives are block diagonal: the NLP assembles the
+Lagrangian Hessian from one per-point Hessian mapped over the mesh. In a flat-foot phase the toe
+coordinate (rows 0, 15, 30 of z) is fixed to zero by bounds.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from gaitopt.robot.model import NQ
+from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, simpson
+
+A_MAX = 2000.0  # rad/s^2, a box on the accelerations for conditioning only (not meant to be active)
+
+
+class HermiteSimpson:
+    """Hermite-Simpson direct transcription with ``nodes`` intervals per phase."""
+
+    name = "dt"
+
+    def __init__(self, nodes: int = 30):
+        self.N = int(nodes)
+
+    def _nodes(self, problem, phase) -> int:
+        return self.N
+
+    # --- declaration --------------------------------------------------------------------------------
+    def declare(self, problem, layout) -> None:
+        lim = problem.biped.limits
+        for ph in problem.phases:
+            N = self._nodes(problem, ph)
+            qlo, qhi = lim.lower.copy(), lim.upper.copy()
+            vmax, amax = lim.velocity.copy(), np.full(NQ, A_MAX)
+            if not ph.toe_free:
+                qlo[0] = qhi[0] = vmax[0] = amax[0] = 0.0
+            lo, hi = np.concatenate([qlo, -vmax, -amax]), np.concatenate([qhi, vmax, amax])
+            scale = np.concatenate([np.ones(NQ), np.ones(NQ), np.full(NQ, 10.0)])
+            layout.add(f"{ph.name}.z", (3 * NQ, 2 * N + 1), lo, hi, 0.0, scale)
+            layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
+
+    # --- symbolic views -----------------------------------------------------------------------------
+    @staticmethod
+    def _split(z):
+        return z[:NQ, :], z[NQ:2 * NQ, :], z[2 * NQ:, :]
+
+    def samples(self, problem, var) -> list[PhaseSamples]:
+        out = []
+        for ph in problem.phases:
+            z = var[f"{ph.name}.z"]
+            q, v, a = self._split(z)
+            s, w = simpson(self._nodes(problem, ph))
+            out.append(PhaseSamples(ph.name, q, v, a, s, w, var[f"{ph.name}.T"], z_block=f"{ph.name}.z"))
+        return out
+
+    def boundary(self, problem, var) -> Boundary:
+        first, last = var[f"{problem.phases[0].name}.z"], var[f"{problem.phases[-1].name}.z"]
+        return Boundary(first[:NQ, 0], first[NQ:2 * NQ, 0], last[:NQ, -1], last[NQ:2 * NQ, -1])
+
+    def equalities(self, problem, var):
+        eqs = []
+        for ph in problem.phases:
+            N = self._nodes(problem, ph)
+            q, v, a = self._split(var[f"{ph.name}.z"])
+            if not ph.toe_free:  # the toe rows are fixed to zero: their defects would be 0 = 0
+                q, v, a = q[1:, :], v[1:, :], a[1:, :]
+            nr = q.shape[0]
+            h = var[f"{ph.name}.T"] / N
+            k, m, k1 = slice(0, 2 * N - 1, 2), slice(1, 2 * N, 2), slice(2, 2 * N + 1, 2)
+            iq = q[:, m] - (q[:, k] + q[:, k1]) / 2 - h / 8 * (v[:, k] - v[:, k1])
+            iv = v[:, m] - (v[:, k] + v[:, k1]) / 2 - h / 8 * (a[:, k] - a[:, k1])
+            # defects divided by h: rad/s and rad/s^2
+            dq = (q[:, k1] - q[:, k]) / h - (v[:, k] + 4 * v[:, m] + v[:, k1]) / 6
+            dv = (v[:, k1] - v[:, k]) / h - (a[:, k] + 4 * a[:, m] + a[:, k1]) / 6
+            eqs.append((f"{ph.name}.interpolation_q", ca.vec(iq), np.full(nr * N, 0.01)))
+            eqs.append((f"{ph.name}.interpolation_v", ca.vec(iv), np.full(nr * N, 0.01)))
+            eqs.append((f"{ph.name}.collocation_q", ca.vec(dq), np.full(nr * N, 1.0)))
+            eqs.append((f"{ph.name}.collocation_v", ca.vec(dv), np.full(nr * N, 10.0)))
+        for p0, p1 in zip(problem.phases[:-1], problem.phases[1:]):
+            z0, z1 = var[f"{p0.name}.z"], var[f"{p1.name}.z"]
+            eqs.append((f"junction_{p0.name}_{p1.name}", z1[:2 * NQ, 0] - z0[:2 * NQ, -1], np.full(2 * NQ, 0.01)))
+        return eqs
+
+    # --- numeric ------------------------------------------------------------------------------------
+    def trajectory(self, problem, values) -> Trajectory:
+        pieces, durations, nodes, t0 = [], {}, [], 0.0
+        for ph in problem.phases:
+            N = self._nodes(problem, ph)
+            T = float(values[f"{ph.name}.T"].ravel()[0])
+            z = values[f"{ph.name}.z"]
+            q, v, a = z[:NQ, ::2], z[NQ:2 * NQ, ::2], z[2 * NQ:, ::2]
+            am = z[2 * NQ:, 1::2]
+            pieces.append((t0, T, N, q, v, a, am))
+            durations[ph.name] = T
+            nodes.append(t0 + T * np.arange(N + 1) / N)
+            t0 += T
+
+        edges = np.cumsum([p[1] for p in pieces])
+
+        def sampler(t):
+            out = np.zeros((3, len(t), NQ))
+            for i, ti in enumerate(t):
+                j = min(int(np.searchsorted(edges, ti - 1e-12)), len(pieces) - 1)
+                t0_, T_, N_, q, v, a, am = pieces[j]
+                h = T_ / N_
+                k = int(np.clip(np.floor((ti - t0_) / h), 0, N_ - 1))
+                tau = np.clip((ti - t0_) / h - k, 0.0, 1.0)
+                out[0, i] = _hermite(q[:, k], v[:, k], q[:, k + 1], v[:, k + 1], h, tau)
+                out[1, i] = _hermite(v[:, k], a[:, k], v[:, k + 1], a[:, k + 1], h, tau)
+                l0, l1, l2 = 2 * (tau - 0.5) * (tau - 1), -4 * tau * (tau - 1), 2 * tau * (tau - 0.5)
+                out[2, i] = l0 * a[:, k] + l1 * am[:, k] + l2 * a[:, k + 1]
+            return out[0], out[1], out[2]
+
+        return Trajectory(durations, sampler, np.concatenate(nodes))
+
+    def guess_from(self, problem, layout, trajectory: Trajectory, values: dict) -> None:
+        t0 = 0.0
+        for ph in problem.phases:
+            N = self._nodes(problem, ph)
+            T = trajectory.durations[ph.name]
+            q, v, a = trajectory.sample(t0 + T * simpson(N)[0])
+            layout.set_initial(f"{ph.name}.z", np.hstack([q, v, a]).T)
+            layout.set_initial(f"{ph.name}.T", T)
+            t0 += T
+
+
+def _hermite(p0, m0, p1, m1, h, tau):
+    """Cubic Hermite interpolation on an interval of length h at normalised time tau."""
+    t2, t3 = tau * tau, tau * tau * tau
+    return ((2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + tau) * h * m0 + (-2 * t3 + 3 * t2) * p1
+            + (t3 - t2) * h * m1)

@@ -1,0 +1,119 @@
+"""Tests for gaitopt.robot.params: the Hydroid parameter file and the validation of bad files."""
+
+import re
+import shutil
+
+import pytest
+
+from gaitopt import cli
+from gaitopt.errors import InputError
+from gaitopt.robot.model import default_params_path
+from gaitopt.robot.params import BODY_KINDS, JOINT_KINDS, load_params
+
+HYDROID = default_params_path()
+
+
+def test_hydroid_loads_and_masses_sum_to_paper_total():
+    p = load_params(HYDROID)
+    assert p.name == "hydroid"
+    assert set(p.bodies) == set(BODY_KINDS) and set(p.joints) == set(JOINT_KINDS)
+    b = p.bodies
+    total = 2 * (b["foot"].mass.value + b["shank"].mass.value + b["thigh"].mass.value) + b["trunk"].mass.value
+    assert total == pytest.approx(40.75, abs=1e-9)
+    assert p.total_mass == pytest.approx(40.75, abs=1e-9)
+    assert p.robot["total_mass"].value == 40.75
+    assert p.gravity == 9.81 and p.friction == 0.75
+    assert not p.joints["toe"].actuated
+    assert all(p.joints[j].actuated for j in JOINT_KINDS[1:])
+
+
+def test_every_number_has_a_unit_and_a_source():
+    p = load_params(HYDROID)
+    entries = list(p.all_params())
+    # 4 robot + 4 foot + 1 pelvis + 3 segments + (3 foot + 3 x 4 others) body + 8 joints x 4
+    assert len(entries) == 12 + 15 + 32
+    for name, prm in entries:
+        assert prm.source.strip(), name
+        assert prm.unit.strip(), name
+        assert re.match(r"(paper text|anthropometric|assumed)", prm.source), (name, prm.source)
+
+
+def _copy(tmp_path):
+    dst = tmp_path / "robot.toml"
+    shutil.copy(HYDROID, dst)
+    return dst
+
+
+def _edit(path, pattern, repl, count=1):
+    text = path.read_text()
+    new, n = re.subn(pattern, repl, text, count=count, flags=re.MULTILINE)
+    assert n == count, f"pattern {pattern!r} not found"
+    path.write_text(new)
+
+
+def _message(path) -> str:
+    with pytest.raises(InputError) as exc:
+        load_params(path)
+    msg = str(exc.value)
+    assert "\n" not in msg, msg
+    return msg
+
+
+@pytest.mark.parametrize("body", BODY_KINDS)
+def test_missing_body_mass_names_the_field(tmp_path, body):
+    path = _copy(tmp_path)
+    _edit(path, rf"(\[bodies\.{body}\]\n)mass = .*\n", r"\1")
+    assert f"bodies.{body}.mass" in _message(path)
+
+
+def test_negative_mass_names_the_field(tmp_path):
+    path = _copy(tmp_path)
+    _edit(path, r"(\[bodies\.thigh\]\nmass = \{ value = )4\.075", r"\g<1>-4.075")
+    msg = _message(path)
+    assert "bodies.thigh.mass" in msg and "> 0" in msg
+
+
+def test_unknown_joint_names_it(tmp_path):
+    path = _copy(tmp_path)
+    path.write_text(path.read_text() + '\n[joints.elbow]\naxis = "y"\n'
+                    'lower = { value = -1.0, unit = "rad", source = "assumed" }\n')
+    msg = _message(path)
+    assert "joints.elbow" in msg
+
+
+def test_masses_not_summing_to_total_is_reported(tmp_path):
+    path = _copy(tmp_path)
+    _edit(path, r"(total_mass = \{ value = )40\.75", r"\g<1>41.75")
+    msg = _message(path)
+    assert "robot.total_mass" in msg and "40.7500" in msg
+
+
+def test_missing_provenance_names_the_field(tmp_path):
+    path = _copy(tmp_path)
+    _edit(path, r'(\[joints\.knee\]\n(?:.*\n)*?torque = \{ value = 157\.0, unit = "N\.m"), source = "[^"]*"',
+          r"\1")
+    assert "joints.knee.torque.source" in _message(path)
+
+
+def test_bad_toml_and_missing_file(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[robot\nname = 1\n")
+    assert "invalid TOML" in _message(path)
+    assert "cannot read" in _message(tmp_path / "absent.toml")
+
+
+def test_cli_model_bad_file_exits_2_with_one_line(tmp_path, capsys):
+    path = _copy(tmp_path)
+    _edit(path, r"(\[bodies\.shank\]\n)mass = .*\n", r"\1")
+    assert cli.main(["model", "--robot", str(path)]) == 2
+    cap = capsys.readouterr()
+    assert cap.err.count("\n") == 1 and cap.err.startswith("gaitopt: error: ")
+    assert "bodies.shank.mass" in cap.err
+    assert cap.out == ""
+
+
+def test_cli_model_valid_params_without_urdf_exits_2(tmp_path, capsys):
+    path = _copy(tmp_path)  # valid parameters, but no generated URDF beside them
+    assert cli.main(["model", "--robot", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "robot.urdf missing" in err

@@ -295,5 +295,5 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
         if v.value > 1e-3 and name in prob.path:  # the same (first) worst sample
             assert vc.where.split(",")[0] == v.where.split(",")[0], (name, v, vc)
         checked += 1
-    assert checked == 12
+    assert checked == 13
     assert sum(v.value > 1e-3 for v in r.violations.values()) >= 10  # a demanding case

@@ -94,7 +94,7 @@ def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_r
                  lib.swing_clearance(biped, clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
-    for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped), lib.impulse_validity(biped),
+    for term in (lib.landing_flat(), lib.landing_approach(), lib.step_speed(), lib.impact_equations(biped), lib.impulse_validity(biped),
                  lib.rear_foot_takeoff(), lib.periodicity()):
         prob.events.add(term)
     if trunk_roll_zero:

@@ -12,6 +12,12 @@ import numpy as np
 from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint
 
 SWING_CORNERS = ("sw_sole_fl", "sw_sole_fr", "sw_sole_bl", "sw_sole_br")
+#: Back-off of the torque limits in the NLP (fraction of the limit) and of the swing clearance (1 mm);
+#: the verification checks the true limits between the collocation points. (Angle and speed limits need
+#: none: the transcriptions bound them between the points exactly, see their ``inequalities``.)
+BACKOFF = 0.01
+#: Back-off of the ZMP rows (m; times m g): 2 mm inside the sole edges at full weight.
+ZMP_BACKOFF = 0.002
 STANCE_CORNERS = ("st_sole_fl", "st_sole_fr", "st_sole_bl", "st_sole_br")
 
 
@@ -23,7 +29,8 @@ def _mg(biped) -> float:
 def torque_limits(biped) -> PathConstraint:
     """|Gamma_j| <= Gamma_j^max for the 14 motorised joints (N.m; scale: the limit)."""
     lim = biped.limits.torque[1:]
-    return PathConstraint("torque", lambda c: c.tau[1:], -lim, lim, lim, doc="actuator torque limits")
+    return PathConstraint("torque", lambda c: c.tau[1:], -lim, lim, lim, doc="actuator torque limits",
+                          margin=BACKOFF * lim)
 
 
 def joint_angle_limits(biped) -> PathConstraint:
@@ -44,8 +51,10 @@ def flat_foot_contact(biped) -> PathConstraint:
     mg = _mg(biped)
     L = biped.foot_length
     scale = np.array([mg, mg, mg * L, mg * L, mg * L, mg * L])
+    zmp = ZMP_BACKOFF * mg  # N.m: the ZMP kept 2 mm inside the sole at full weight, between the points too
     return PathConstraint("flat_contact", lambda c: c.dyn.flat_contact(c.wrench), 0.0, np.inf, scale,
-                          phases=("flat",), doc="f_z >= 0, friction cone, ZMP in the foot (3)")
+                          phases=("flat",), doc="f_z >= 0, friction cone, ZMP in the foot (3)",
+                          margin=np.array([0.0, 0.0, zmp, zmp, zmp, zmp]))
 
 
 def toe_line_contact(biped) -> PathConstraint:
@@ -53,8 +62,10 @@ def toe_line_contact(biped) -> PathConstraint:
     mg = _mg(biped)
     L = biped.foot_length
     scale = np.array([mg, mg, mg * L, mg * L])
+    zmp = ZMP_BACKOFF * mg
     return PathConstraint("toe_contact", lambda c: c.dyn.toe_contact(c.wrench), 0.0, np.inf, scale,
-                          phases=("toe",), doc="f_z >= 0, friction cone, ZMP on the toe line (11)")
+                          phases=("toe",), doc="f_z >= 0, friction cone, ZMP on the toe line (11)",
+                          margin=np.array([0.0, 0.0, zmp, zmp]))
 
 
 def passive_toe(biped) -> PathConstraint:
@@ -73,7 +84,7 @@ def swing_clearance(biped, height: float) -> PathConstraint:
         return ca.vertcat(*[c.position(f)[2] - floor for f in SWING_CORNERS])
 
     return PathConstraint("swing_clearance", fn, 0.0, np.inf, 0.01, doc=f"swing foot clearance {height} m",
-                          interior=True)
+                          interior=True, margin=1e-3)
 
 
 # ----------------------------------------------------------------------------- events ----------------
@@ -85,6 +96,15 @@ def landing_flat() -> EventConstraint:
         return ca.vertcat(e.position("sw_sole")[2], R[0, 2], R[1, 2])
 
     return EventConstraint("landing_flat", fn, 0.0, 0.0, np.array([0.01, 0.01, 0.01]), doc="swing foot flat at T")
+
+
+def landing_approach() -> EventConstraint:
+    """The swing foot reaches the ground from above: pre-impact vertical velocity of its sole corners
+    <= 0 (m/s). Without it a corner can come up from below the ground just before landing, between the
+    last collocation points."""
+    return EventConstraint("landing_approach",
+                           lambda e: ca.vertcat(*[e.dyn.velocity(f)(e.q_end, e.v_end)[0][2] for f in SWING_CORNERS]),
+                           -np.inf, 0.0, 0.01, doc="swing foot lands from above")
 
 
 def step_speed() -> EventConstraint:

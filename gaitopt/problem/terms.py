@@ -109,6 +109,10 @@ class PathConstraint:
     #: not imposed at the step's first and last points (where other constraints already fix the
     #: quantity: imposing it twice would make the active constraints linearly dependent)
     interior: bool = False
+    #: back-off (same units as fn) by which the NLP tightens finite bounds, so that the trajectory
+    #: between collocation points, where nothing is imposed, still satisfies the true bounds; the
+    #: verification checks the true bounds [lb, ub]
+    margin: np.ndarray | float = 0.0
 
     def applies(self, phase: str) -> bool:
         return self.phases is None or phase in self.phases
@@ -168,7 +172,12 @@ class Registry:
         return list(self.items)
 
 
-def bounds_vector(term, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(lb, ub, scale) of a term broadcast to its size n."""
+def bounds_vector(term, n: int, with_margin: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lb, ub, scale) of a term broadcast to its size n; ``with_margin``: bounds tightened by the
+    term's margin (path constraints in the NLP)."""
     f = lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy()  # noqa: E731
-    return f(term.lb), f(term.ub), f(term.scale)
+    lb, ub = f(term.lb), f(term.ub)
+    if with_margin:
+        m = f(getattr(term, "margin", 0.0))
+        lb, ub = np.where(np.isfinite(lb), lb + m, lb), np.where(np.isfinite(ub), ub - m, ub)
+    return lb, ub, f(term.scale)

@@ -27,6 +27,7 @@ from gaitopt.transcription.nlp import NLPResult, solve, transcribe
 from gaitopt.transcription.spline import PaperSpline
 
 METHODS = {"dt": HermiteSimpson, "spline": PaperSpline}
+SPLINE_WARM_NODES = 8  #: grid intervals of the spline solve that warm-starts dt
 WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 
 
@@ -91,7 +92,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     from gaitopt.verify import verify
 
     first = swing_trajectory(problem)
-    spline = PaperSpline(spline_nodes or nodes)
+    # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
+    spline = PaperSpline(spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
     st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False, ipopt_options=ipopt_options)
     stages = [st_sp]
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values

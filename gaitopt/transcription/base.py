@@ -90,6 +90,10 @@ class Method(Protocol):
         """(name, expression, scale) of the method's own equality constraints."""
         ...
 
+    def inequalities(self, problem, var: dict) -> list[tuple[str, ca.MX, np.ndarray, np.ndarray, np.ndarray]]:
+        """(name, expression, lb, ub, scale) of the method's own inequalities (e.g. limits between points)."""
+        ...
+
     def trajectory(self, problem, values: dict) -> Trajectory: ...
 
     def guess_from(self, problem, layout, trajectory: Trajectory, values: dict) -> None:

@@ -8,9 +8,15 @@ rule for qdot = v, vdot = a imposes on each interval (knots k, k+1, midpoint m):
     q_m = (q_k + q_k+1)/2 + h/8 (v_k - v_k+1),        v_m = (v_k + v_k+1)/2 + h/8 (a_k - a_k+1),
     q_k+1 - q_k = h/6 (v_k + 4 v_m + v_k+1),           v_k+1 - v_k = h/6 (a_k + 4 a_m + a_k+1).
 
-So q is a C1 piecewise cubic (Hermite in q, v), v a C1 piecewise cubic (Hermite in v, a) and a a
-piecewise quadratic through (a_k, a_m, a_k+1); the three agree at knots and midpoints. Path constraints
-are imposed at every point, the cost integrated by Simpson's rule (4th order). Because each point's
+The acceleration is moreover piecewise linear and continuous: a_m = (a_k + a_k+1)/2. With it the rule
+is exact and the trajectory is a C2 cubic spline on the mesh (q cubic on each interval, v = qdot,
+a = qddot exactly); the paper's 3-knot spline is the special case of 2 intervals, so for an even N
+every spline trajectory is a feasible point of this transcription. Without it (the textbook separated
+Hermite-Simpson, with a_m free) the optimiser exploits the freedom: with three free accelerations per
+interval it cancels stance torques exactly at the collocation points while the torques between them
+grow (seen here: tau'tau 20 at the points, 3000 between them near the landing; the verification on the
+finer grid caught it). Path constraints are imposed at every point, the cost integrated by Simpson's
+rule (exact for the cubic pieces' polynomial parts). Because each point's
 variables are its own, the path constraints' derivatives are block diagonal: the NLP assembles the
 Lagrangian Hessian from one per-point Hessian mapped over the mesh. In a flat-foot phase the toe
 coordinate (rows 0, 15, 30 of z) is fixed to zero by bounds.
@@ -85,6 +91,9 @@ class HermiteSimpson:
             # defects divided by h: rad/s and rad/s^2
             dq = (q[:, k1] - q[:, k]) / h - (v[:, k] + 4 * v[:, m] + v[:, k1]) / 6
             dv = (v[:, k1] - v[:, k]) / h - (a[:, k] + 4 * a[:, m] + a[:, k1]) / 6
+            # piecewise-linear acceleration: a_m is the mean of its knots (see the module docstring)
+            ia = a[:, m] - (a[:, k] + a[:, k1]) / 2
+            eqs.append((f"{ph.name}.linear_acceleration", ca.vec(ia), np.full(nr * N, 1.0)))
             eqs.append((f"{ph.name}.interpolation_q", ca.vec(iq), np.full(nr * N, 0.01)))
             eqs.append((f"{ph.name}.interpolation_v", ca.vec(iv), np.full(nr * N, 0.01)))
             eqs.append((f"{ph.name}.collocation_q", ca.vec(dq), np.full(nr * N, 1.0)))
@@ -93,6 +102,27 @@ class HermiteSimpson:
             z0, z1 = var[f"{p0.name}.z"], var[f"{p1.name}.z"]
             eqs.append((f"junction_{p0.name}_{p1.name}", z1[:2 * NQ, 0] - z0[:2 * NQ, -1], np.full(2 * NQ, 0.01)))
         return eqs
+
+    def inequalities(self, problem, var):
+        """Kinematic limits between the points, exactly: on each interval q is a cubic and v a quadratic,
+        which stay inside the convex hull of their Bezier control points. Bounding the inner control
+        points (q_k + h v_k/3, q_k+1 - h v_k+1/3 for q; v_k + h a_k/2 for v) as well as the knots
+        guarantees the angle and speed limits for all t, not only at the points."""
+        lim = problem.biped.limits
+        out = []
+        for ph in problem.phases:
+            N = self._nodes(problem, ph)
+            q, v, a = self._split(var[f"{ph.name}.z"])
+            h = var[f"{ph.name}.T"] / N
+            k, k1 = slice(0, 2 * N - 1, 2), slice(2, 2 * N + 1, 2)
+            r = slice(1, NQ)
+            lo, hi = np.tile(lim.lower[1:, None], N), np.tile(lim.upper[1:, None], N)
+            vm = np.tile(lim.velocity[1:, None], N)
+            out.append((f"{ph.name}.hull_q_in", ca.vec(q[r, k] + h / 3 * v[r, k]), lo.ravel("F"), hi.ravel("F"), 1.0))
+            out.append((f"{ph.name}.hull_q_out", ca.vec(q[r, k1] - h / 3 * v[r, k1]), lo.ravel("F"), hi.ravel("F"), 1.0))
+            out.append((f"{ph.name}.hull_v", ca.vec(v[r, k] + h / 2 * a[r, k]), -vm.ravel("F"), vm.ravel("F"),
+                        vm.ravel("F")))
+        return out
 
     # --- numeric ------------------------------------------------------------------------------------
     def trajectory(self, problem, values) -> Trajectory:

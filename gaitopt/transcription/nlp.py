@@ -85,7 +85,7 @@ def _node_function(problem, phase_name: str):
         if not term.applies(phase_name):
             continue
         e = ca.vec(term.fn(ctx))
-        lo, hi, sc = bounds_vector(term, e.numel())
+        lo, hi, sc = bounds_vector(term, e.numel(), with_margin=True)
         g.append(e / ca.DM(sc))
         lb.append(lo / sc)
         ub.append(hi / sc)
@@ -133,6 +133,9 @@ def transcribe(problem, method, ipopt_options: dict | None = None) -> Transcribe
 
     for name, expr, scale in method.equalities(problem, var):
         push(name, expr / ca.DM(scale), 0.0, 0.0, "equality")
+    for name, expr, lo, hi, scale in method.inequalities(problem, var):
+        sc = np.broadcast_to(np.asarray(scale, dtype=float), (expr.numel(),))
+        push(name, expr / ca.DM(sc), np.asarray(lo) / sc, np.asarray(hi) / sc, "method")
 
     nph = len(samples)
     for ip, ps in enumerate(samples):

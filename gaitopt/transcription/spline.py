@@ -122,6 +122,24 @@ class PaperSpline:
                 ("spline.lift_v", ca.vec(z[NQ + 1:2 * NQ, :] - V[rows, :]), 0.01),
                 ("spline.lift_a", ca.vec(z[2 * NQ + 1:, :] - A[rows, :]), 0.1)]
 
+    def inequalities(self, problem, var):
+        """Angle and speed limits for all t through the Bezier hulls of each cubic piece (see
+        :meth:`gaitopt.transcription.hermite_simpson.HermiteSimpson.inequalities`)."""
+        qi, vi, qm, qf, vf, T = self._params(problem, var)
+        h = T / 2
+        vmid = (3 * (qf - qi) / h - vi - vf) / 4
+        lim = problem.biped.limits
+        r = slice(1, NQ)
+        out = []
+        for name, (p0, m0, p1, m1) in (("first", (qi, vi, qm, vmid)), ("second", (qm, vmid, qf, vf))):
+            a0 = (-6 * p0 + 6 * p1 - 4 * h * m0 - 2 * h * m1) / h**2  # qddot at the piece's start
+            for tag, e in (("q_in", p0 + h / 3 * m0), ("q_out", p1 - h / 3 * m1)):
+                out.append((f"spline.{name}.hull_{tag}", e[r], lim.lower[1:], lim.upper[1:], 1.0))
+            # v is quadratic on the piece: control points m0, m0 + h a0 / 2, m1
+            out.append((f"spline.{name}.hull_v", (m0 + h / 2 * a0)[r], -lim.velocity[1:], lim.velocity[1:],
+                        lim.velocity[1:]))
+        return out
+
     def trajectory(self, problem, values) -> Trajectory:
         qi, vi, qm, qf, vf = (values[f"spline.{k}"].ravel() for k in ("q_i", "v_i", "q_int", "q_f", "v_f"))
         name = problem.phases[0].name

@@ -59,6 +59,7 @@ _NOTES = {
     "passive_toe": "per m g L_p (toe torque, N.m)",
     "swing_clearance": "per 0.01 m",
     "landing_flat": "per 0.01 (sole height m, sole z-axis tilt)",
+    "landing_approach": "per 0.01 m/s (pre-impact vertical speed of the swing sole corners, <= 0)",
     "speed": "per 0.01 m",
     "impact": "solver vs Pinocchio: V+ per 0.01 m/s (rad/s), impulse per 1 N.s (N.m.s)",
     "impulse": "per 1 N.s (recomputed impulse, exact friction cone)",
@@ -368,8 +369,17 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
         e = np.concatenate([dV / 0.01, dI / 1.0])
         return e, [f"V+[{i}]" for i in range(NV_FLOAT)] + [f"impulse[{i}]" for i in range(6)]
 
+    def landing_approach(term):
+        cm = biped.chain
+        cd = cm.createData()
+        pin.forwardKinematics(cm, cd, qT, vT)
+        pin.updateFramePlacements(cm, cd)
+        vz = [pin.getFrameVelocity(cm, cd, biped.frame_id(f), pin.LOCAL_WORLD_ALIGNED).linear[2] for f in SWING_CORNERS]
+        return np.array(vz), list(SWING_CORNERS)
+
     landing = f"t=T={T:.3f} s (landing)"
     builtin_events = {
+        "landing_approach": lambda term: (*landing_approach(term), landing),
         "landing_flat": lambda term: (np.array([p_sole[2], R_sole[0, 2], R_sole[1, 2]]),
                                       ["sw_sole z", "sw_sole R[0,2]", "sw_sole R[1,2]"], landing),
         "speed": lambda term: (np.array([p_toe[0] - problem.speed * T]), ["sw_toe x - v T"], landing),

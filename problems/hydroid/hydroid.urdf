@@ -110,7 +110,7 @@
     <child link="st_ankle_l1"/>
     <origin xyz="-0.135 0 0.047" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.26" upper="0.26" velocity="5" effort="115"/>
+    <limit lower="-0.1" upper="0.1" velocity="5" effort="115"/>
   </joint>
   <joint name="st_ankle_roll" type="revolute">
     <parent link="st_ankle_l1"/>
@@ -152,14 +152,14 @@
     <child link="trunk"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.3" upper="0.3" velocity="5" effort="78"/>
+    <limit lower="-0.1" upper="0.1" velocity="5" effort="78"/>
   </joint>
   <joint name="sw_hip_yaw" type="revolute">
     <parent link="trunk"/>
     <child link="sw_hip_l1"/>
     <origin xyz="0 0.16 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.3" upper="0.3" velocity="5" effort="78"/>
+    <limit lower="-0.1" upper="0.1" velocity="5" effort="78"/>
   </joint>
   <joint name="sw_hip_roll" type="revolute">
     <parent link="sw_hip_l1"/>
@@ -201,7 +201,7 @@
     <child link="sw_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.26" upper="0.26" velocity="5" effort="115"/>
+    <limit lower="-0.1" upper="0.1" velocity="5" effort="115"/>
   </joint>
   <joint name="st_toe_joint" type="fixed">
     <parent link="st_foot"/>

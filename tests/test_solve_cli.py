@@ -1,0 +1,47 @@
+"""`gaitopt solve` rejects bad input with a one-line error, exit code 2, and no file."""
+
+import subprocess
+import sys
+
+import pytest
+
+from gaitopt.cli import main
+
+BAD = [
+    (["--gait", "Z", "--speed", "1.0"], "unknown gait"),
+    (["--gait", "A", "--speed", "0"], "--speed"),
+    (["--gait", "A", "--speed", "-1"], "--speed"),
+    (["--gait", "A", "--speed", "nan"], "--speed"),
+    (["--gait", "A", "--speed", "fast"], "--speed"),
+    (["--gait", "A", "--speed", "1.0", "--nodes", "3"], "--nodes"),
+    (["--gait", "A", "--speed", "1.0", "--method", "magic"], "unknown method"),
+]
+
+
+@pytest.mark.parametrize("argv,needle", BAD)
+def test_bad_input_exits_2_without_file(argv, needle, tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["solve", *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_out_exits_2_before_solving(tmp_path, capsys):
+    out = tmp_path / "missing_dir" / "r.json"
+    assert main(["solve", "--gait", "A", "--speed", "1.0", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "missing_dir" in err[0]
+    assert not out.parent.exists()
+
+
+def test_prototyping_example_runs(capsys):
+    """The README's symbolic-prototyping example: a user constraint and cost term, solved and verified."""
+    sys.path.insert(0, "scripts")
+    try:
+        import example_prototyping
+    finally:
+        sys.path.pop(0)
+    assert example_prototyping.main(["--nodes", "10"]) == 0
+    text = capsys.readouterr().out
+    assert "status optimal" in text and "swing_height" in text and "trunk_pitch: max violation" in text

@@ -1,0 +1,61 @@
+"""The NLP's assembled derivatives (per-point Hessians and Jacobians mapped over the mesh) equal
+CasADi's automatic ones of the same problem, and the layout is the one place that knows the vector."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from gaitopt.problem import gait_a
+from gaitopt.transcription.hermite_simpson import HermiteSimpson
+from gaitopt.transcription.layout import Layout
+from gaitopt.transcription.nlp import J_REF, transcribe
+from gaitopt.transcription.spline import PaperSpline
+
+
+@pytest.mark.parametrize("method", [HermiteSimpson(4), PaperSpline(4)], ids=["dt", "spline"])
+def test_structured_derivatives_equal_automatic(method):
+    prob = gait_a(1.0, trunk_roll_zero=True)
+    tp = transcribe(prob, method)
+    H = tp.solver.get_function("nlp_hess_l")
+    Jg = tp.solver.get_function("nlp_jac_g")
+    x = ca.MX.sym("x", tp.layout.size)
+    lf, lg = ca.MX.sym("lf"), ca.MX.sym("lg", len(tp.lbg))
+    f = ca.sum1(tp.cost_terms(x)) / J_REF
+    g = tp.g_fn(x)
+    Ha = ca.Function("Ha", [x, lf, lg], [ca.triu(ca.hessian(lf * f + ca.dot(lg, g), x)[0])])
+    Ja = ca.Function("Ja", [x], [ca.jacobian(g, x)])
+    rng = np.random.default_rng(7)
+    x0 = 0.3 * rng.normal(size=tp.layout.size)
+    x0[tp.layout.blocks["flat.T"].offset] = 4.0  # T = 0.4 s (scale 0.1)
+    l0 = rng.normal(size=len(tp.lbg))
+    h1, h2 = np.array(H(x0, [], 1.3, l0)), np.array(Ha(x0, 1.3, l0))
+    j1, j2 = np.array(Jg(x0, [])[1]), np.array(Ja(x0))
+    assert np.max(np.abs(h1 - h2)) <= 1e-9 * max(1.0, np.max(np.abs(h2)))
+    assert np.max(np.abs(j1 - j2)) <= 1e-9 * max(1.0, np.max(np.abs(j2)))
+
+
+def test_layout_pack_unpack_roundtrip():
+    lay = Layout()
+    lay.add("a", (3, 2), lb=-1, ub=1, x0=0.5, scale=[1.0, 2.0, 4.0])
+    lay.add("T", (1, 1), lb=0.1, ub=2.0, x0=0.4, scale=0.1)
+    vals = {"a": np.arange(6.0).reshape(3, 2), "T": np.array([[0.7]])}
+    x = lay.pack(vals)
+    back = lay.unpack(x)
+    np.testing.assert_array_equal(back["a"], vals["a"])
+    assert back["T"][0, 0] == pytest.approx(0.7)
+    # scaled: the NLP sees values of order one
+    assert x[lay.blocks["T"].offset] == pytest.approx(7.0)
+    with pytest.raises(ValueError):
+        lay.add("a", (1, 1))
+
+
+def test_row_blocks_name_every_constraint():
+    prob = gait_a(1.0)
+    tp = transcribe(prob, HermiteSimpson(4))
+    names = {r.name for r in tp.rows}
+    for term in prob.path:
+        assert f"flat/{term.name}" in names
+    for term in prob.events:
+        assert term.name in names
+    total = sum(r.size for r in tp.rows if r.kind != "path-term")
+    assert total == len(tp.lbg)

@@ -51,7 +51,8 @@ def main(argv=None) -> int:
     print(row("dt (cold, first guess)", st_cold))
     if args.mesh:
         print("\nmesh convergence (dt, each level warm-started from the previous optimum)")
-        print(f"{'N':>4} {'cost (NLP)':>12} {'cost (Pinocchio)':>17} {'max violation':>14} {'T s':>8} {'iter':>6}")
+        print(f"{'N':>4} {'cost (NLP)':>12} {'cost (Pinocchio)':>17} {'max violation':>14} {'T s':>8} {'iter':>6}"
+              "  worst constraint")
         prev, st = HermiteSimpson(args.nodes).trajectory(prob, st_dt.result.values), st_dt
         for N in (args.nodes, 2 * args.nodes, 4 * args.nodes):
             m = HermiteSimpson(N)
@@ -59,8 +60,9 @@ def main(argv=None) -> int:
                 st, _ = _stage(prob, m, prev, carry(st.result.values), warm=True)
             traj = m.trajectory(prob, st.result.values)
             rep = verify(prob, traj, st.result.values["impact.V_plus"].ravel(), st.result.values["impact.impulse"].ravel())
+            worst = max(rep.violations.values(), key=lambda v: v.value)
             print(f"{N:4d} {st.result.cost:12.4f} {rep.cost:17.4f} {rep.max_violation:14.2e} {traj.T:8.4f} "
-                  f"{st.result.iterations:6d}")
+                  f"{st.result.iterations:6d}  {worst.name} ({worst.where})")
             prev = traj
     return 0
 

@@ -3,7 +3,8 @@
     python scripts/example_prototyping.py [--nodes 10]
 
 The constraint keeps the trunk pitch within +-5 deg (the (0, 2) entry of the trunk's rotation matrix
-is sin(pitch) for an upright trunk); the cost term penalises the swing sole's height, in N^2.m.s once
+is sin(pitch) for an upright trunk); it becomes active, so the NLP imposes it with a small margin that
+keeps it satisfied between the collocation points too, where the verification checks it; the cost term penalises the swing sole's height, in N^2.m.s once
 divided by the step length like the torque cost. Both use the model's CasADi Functions through the
 point context `c` (c.q, c.v, c.a, c.tau, c.wrench, c.position(frame), c.rotation(frame), ...).
 """
@@ -23,7 +24,8 @@ def main(argv=None) -> int:
 
     prob = gait_a(speed=1.0)
     s5 = math.sin(math.radians(5))
-    prob.add_path_constraint("trunk_pitch", lambda c: c.rotation("trunk_center")[0, 2], lb=-s5, ub=s5)
+    prob.add_path_constraint("trunk_pitch", lambda c: c.rotation("trunk_center")[0, 2], lb=-s5, ub=s5,
+                             margin=1e-3)  # tightened in the NLP so that it also holds between the points
     prob.add_cost("swing_height", lambda c: c.position("sw_sole")[2] ** 2, weight=1e4)
 
     out = solve_gait(prob, nodes=args.nodes)

@@ -55,10 +55,13 @@ class GaitProblem:
     options: dict = field(default_factory=dict)
 
     # --- the problem API: terms by name --------------------------------------------------------------
-    def add_path_constraint(self, name, fn, lb=0.0, ub=math.inf, scale=1.0, phases=None, doc=""):
+    def add_path_constraint(self, name, fn, lb=0.0, ub=math.inf, scale=1.0, phases=None, doc="", margin=0.0):
         """``lb <= fn(ctx) <= ub`` at every collocation point; ``ctx`` is a
-        :class:`~gaitopt.problem.terms.NodeContext` (q, v, a, tau, wrench, position(frame), ...)."""
-        return self.path.add(PathConstraint(name, fn, lb, ub, scale, phases, doc))
+        :class:`~gaitopt.problem.terms.NodeContext` (q, v, a, tau, wrench, position(frame), ...).
+
+        Nothing is imposed between the points, where the verification checks too: a constraint that
+        becomes active needs a ``margin`` (same units as fn) by which the NLP tightens its bounds."""
+        return self.path.add(PathConstraint(name, fn, lb, ub, scale, phases, doc, margin=margin))
 
     def add_event_constraint(self, name, fn, lb=0.0, ub=0.0, scale=1.0, doc=""):
         """``lb <= fn(ctx) <= ub`` once, at the impact; ``ctx`` is an EventContext."""

@@ -12,12 +12,14 @@ import numpy as np
 from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint
 
 SWING_CORNERS = ("sw_sole_fl", "sw_sole_fr", "sw_sole_bl", "sw_sole_br")
-#: Back-off of the torque limits in the NLP (fraction of the limit) and of the swing clearance (1 mm);
+#: Back-off of the torque limits in the NLP (fraction of the limit) and of the friction cone (times m g);
 #: the verification checks the true limits between the collocation points. (Angle and speed limits need
 #: none: the transcriptions bound them between the points exactly, see their ``inequalities``.)
 BACKOFF = 0.01
 #: Back-off of the ZMP rows (m; times m g): 2 mm inside the sole edges at full weight.
 ZMP_BACKOFF = 0.002
+#: Added to the swing clearance profile's height in the NLP (m).
+CLEARANCE_BACKOFF = 0.001
 STANCE_CORNERS = ("st_sole_fl", "st_sole_fr", "st_sole_bl", "st_sole_br")
 
 
@@ -54,7 +56,7 @@ def flat_foot_contact(biped) -> PathConstraint:
     zmp = ZMP_BACKOFF * mg  # N.m: the ZMP kept 2 mm inside the sole at full weight, between the points too
     return PathConstraint("flat_contact", lambda c: c.dyn.flat_contact(c.wrench), 0.0, np.inf, scale,
                           phases=("flat",), doc="f_z >= 0, friction cone, ZMP in the foot (3)",
-                          margin=np.array([0.0, 0.0, zmp, zmp, zmp, zmp]))
+                          margin=np.array([0.0, BACKOFF * mg, zmp, zmp, zmp, zmp]))
 
 
 def toe_line_contact(biped) -> PathConstraint:
@@ -65,7 +67,7 @@ def toe_line_contact(biped) -> PathConstraint:
     zmp = ZMP_BACKOFF * mg
     return PathConstraint("toe_contact", lambda c: c.dyn.toe_contact(c.wrench), 0.0, np.inf, scale,
                           phases=("toe",), doc="f_z >= 0, friction cone, ZMP on the toe line (11)",
-                          margin=np.array([0.0, 0.0, zmp, zmp]))
+                          margin=np.array([0.0, BACKOFF * mg, zmp, zmp]))
 
 
 def passive_toe(biped) -> PathConstraint:
@@ -77,14 +79,20 @@ def passive_toe(biped) -> PathConstraint:
 def swing_clearance(biped, height: float) -> PathConstraint:
     """Sole corners of the swing foot above ``height * (4 sigma (1 - sigma))^2`` (m): on or above the
     ground throughout the step, ``height`` above it at mid-step (sigma = normalised step time). Not imposed
-    at the step's ends, where the foot is flat on the ground by periodicity and ``landing_flat``."""
+    at the step's ends, where the foot is flat on the ground by periodicity and ``landing_flat``.
+
+    The NLP imposes the floor with the profile's height raised by CLEARANCE_BACKOFF (1 mm at mid-step),
+    a margin that vanishes with the profile at the ends (a constant one would force the foot up 1 mm
+    by the first point after takeoff, ever faster as the mesh is refined); the verification checks the
+    true floor."""
 
     def fn(c):
-        floor = height * (4 * c.sigma * (1 - c.sigma)) ** 2
+        lift = height + (CLEARANCE_BACKOFF if c.backoff else 0.0)
+        floor = lift * (4 * c.sigma * (1 - c.sigma)) ** 2
         return ca.vertcat(*[c.position(f)[2] - floor for f in SWING_CORNERS])
 
     return PathConstraint("swing_clearance", fn, 0.0, np.inf, 0.01, doc=f"swing foot clearance {height} m",
-                          interior=True, margin=1e-3)
+                          interior=True)
 
 
 # ----------------------------------------------------------------------------- events ----------------

@@ -34,6 +34,8 @@ class NodeContext:
     a: ca.SX
     s: ca.SX
     sigma: ca.SX
+    #: True when building the NLP (terms may then apply their back-offs), False when verifying
+    backoff: bool = True
 
     @cached_property
     def _id(self):

@@ -452,7 +452,7 @@ def _casadi_path(problem, term, q, v, a, s, sigma) -> np.ndarray:
     k = len(q)
     sq, sv, sa = ca.SX.sym("q", NQ), ca.SX.sym("v", NQ), ca.SX.sym("a", NQ)
     ss, ssig = ca.SX.sym("s"), ca.SX.sym("sigma")
-    out = term.fn(NodeContext(problem.dyn, sq, sv, sa, ss, ssig))
+    out = term.fn(NodeContext(problem.dyn, sq, sv, sa, ss, ssig, backoff=False))
     out = ca.vec(out if isinstance(out, ca.SX) else ca.SX(ca.DM(np.atleast_1d(np.asarray(out, dtype=float)))))
     f = ca.Function(f"verify_{term.name}", [sq, sv, sa, ss, ssig], [out])
     if k == 0:

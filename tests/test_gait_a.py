@@ -27,6 +27,7 @@ def result(outcome):
 
 def test_converges_and_verifies(outcome, result):
     assert [s.method for s in outcome.stages] == ["spline", "dt"]
+    assert [s.warm for s in outcome.stages] == [False, True]
     assert all(s.result.success for s in outcome.stages), [s.result.status for s in outcome.stages]
     assert outcome.report.passed, outcome.report.summary()
     assert result["status"] == "optimal"

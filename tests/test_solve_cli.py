@@ -15,6 +15,9 @@ BAD = [
     (["--gait", "A", "--speed", "fast"], "--speed"),
     (["--gait", "A", "--speed", "1.0", "--nodes", "3"], "--nodes"),
     (["--gait", "A", "--speed", "1.0", "--method", "magic"], "unknown method"),
+    (["--gait", "A", "--speed", "1.0", "--clearance", "-0.01"], "--clearance"),
+    (["--gait", "A", "--speed", "1.0", "--max-step-width", "-0.1"], "--max-step-width"),
+    (["--gait", "A", "--speed", "1.0", "--max-step-width", "nan"], "--max-step-width"),
 ]
 
 
@@ -44,4 +47,5 @@ def test_prototyping_example_runs(capsys):
         sys.path.pop(0)
     assert example_prototyping.main(["--nodes", "10"]) == 0
     text = capsys.readouterr().out
-    assert "status optimal" in text and "swing_height" in text and "trunk_pitch: max violation" in text
+    assert "status optimal" in text and "'smooth'" in text
+    assert "trunk_pitch: max violation" in text and "swing_height: max violation" in text

@@ -59,3 +59,26 @@ def test_row_blocks_name_every_constraint():
         assert term.name in names
     total = sum(r.size for r in tp.rows if r.kind != "path-term")
     assert total == len(tp.lbg)
+
+
+@pytest.mark.parametrize("method", [HermiteSimpson(4), PaperSpline(4)], ids=["dt", "spline"])
+def test_first_guess_satisfies_lifting_and_integral_rows(method):
+    """From the first guess, the rows that only define variables (the spline's lifted samples, the
+    cost integrals) hold, so Ipopt starts with the guess's true cost. (The lifted q samples may be clipped
+    to the joint limits between the knots, so spline.lift_q is not checked.)"""
+    from gaitopt.transcription.guess import swing_trajectory
+
+    prob = gait_a(1.0)
+    prob.add_cost("speeds", lambda c: ca.sumsqr(c.v), weight=1.0)  # two integrals per phase
+    tp = transcribe(prob, method)
+    first = swing_trajectory(prob)
+    method.guess_from(prob, tp.layout, first, {})
+    tp.initialise_integrals()
+    x0 = np.clip(tp.layout.initial(), *tp.layout.bounds())
+    g = np.array(tp.g_fn(x0)).ravel()
+    names = [r.name for r in tp.rows]
+    assert "flat/integral" in names
+    for r in tp.rows:
+        if r.name == "flat/integral" or (r.name.startswith("spline.lift") and r.name != "spline.lift_q"):
+            assert np.max(np.abs(g[r.indices()])) <= 1e-9, r.name
+    assert np.all(np.array(tp.cost_terms(x0)) > 0.0)

@@ -85,13 +85,18 @@ def _check_speed(speed) -> float:
     return v
 
 
-def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_roll_zero=False) -> GaitProblem:
+def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_roll_zero=False,
+                        max_step_width=None) -> GaitProblem:
     """The common structure of gaits A and B: the paper's constraints on every phase, then the impact,
-    the rear foot's takeoff and periodicity."""
+    the rear foot's takeoff and periodicity. Options: swing ``clearance`` at mid-step (m), the trunk's
+    roll zero at the double support, an upper bound on the step width (m)."""
     if not (math.isfinite(clearance) and clearance >= 0):
         raise InputError(f"clearance must be >= 0 m, got {clearance!r}")
+    if max_step_width is not None and not (math.isfinite(max_step_width) and max_step_width > 0):
+        raise InputError(f"max step width must be > 0 m, got {max_step_width!r}")
     prob = GaitProblem(name, biped, dyn, _check_speed(speed), tuple(phases),
-                       options={"clearance": clearance, "trunk_roll_zero": trunk_roll_zero})
+                       options={"clearance": clearance, "trunk_roll_zero": trunk_roll_zero,
+                                "max_step_width": max_step_width})
     for term in (lib.torque_limits(biped), lib.joint_angle_limits(biped), lib.joint_velocity_limits(biped),
                  lib.flat_foot_contact(biped), lib.toe_line_contact(biped), lib.passive_toe(biped),
                  lib.swing_clearance(biped, clearance)):
@@ -102,6 +107,8 @@ def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_r
         prob.events.add(term)
     if trunk_roll_zero:
         prob.events.add(lib.trunk_roll_zero())
+    if max_step_width is not None:
+        prob.events.add(lib.step_width_max(max_step_width))
     prob.costs.add(lib.torque_squared())
     return prob
 

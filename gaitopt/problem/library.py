@@ -12,10 +12,13 @@ import numpy as np
 from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint
 
 SWING_CORNERS = ("sw_sole_fl", "sw_sole_fr", "sw_sole_bl", "sw_sole_br")
-#: Back-off of the torque limits in the NLP (fraction of the limit) and of the friction cone (times m g);
-#: the verification checks the true limits between the collocation points. (Angle and speed limits need
-#: none: the transcriptions bound them between the points exactly, see their ``inequalities``.)
+#: Back-off of the torque limits in the NLP (fraction of the limit); the verification checks the true
+#: limits between the collocation points. (Angle and speed limits need none: the transcriptions bound
+#: them between the points exactly, see their ``inequalities``.)
 BACKOFF = 0.01
+#: Back-off of the friction-cone rows (times m g, N): 8 N. The cone is active at the end of the step,
+#: where f_z falls fast; with 4 N a gait of bounded step width broke it between the points by 0.75 N.
+FRICTION_BACKOFF = 0.02
 #: Back-off of the ZMP rows (m; times m g): 2 mm inside the sole edges at full weight.
 ZMP_BACKOFF = 0.002
 #: Added to the swing clearance profile's height in the NLP (m).
@@ -56,7 +59,7 @@ def flat_foot_contact(biped) -> PathConstraint:
     zmp = ZMP_BACKOFF * mg  # N.m: the ZMP kept 2 mm inside the sole at full weight, between the points too
     return PathConstraint("flat_contact", lambda c: c.dyn.flat_contact(c.wrench), 0.0, np.inf, scale,
                           phases=("flat",), doc="f_z >= 0, friction cone, ZMP in the foot (3)",
-                          margin=np.array([0.0, BACKOFF * mg, zmp, zmp, zmp, zmp]))
+                          margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp, zmp, zmp]))
 
 
 def toe_line_contact(biped) -> PathConstraint:
@@ -67,7 +70,7 @@ def toe_line_contact(biped) -> PathConstraint:
     zmp = ZMP_BACKOFF * mg
     return PathConstraint("toe_contact", lambda c: c.dyn.toe_contact(c.wrench), 0.0, np.inf, scale,
                           phases=("toe",), doc="f_z >= 0, friction cone, ZMP on the toe line (11)",
-                          margin=np.array([0.0, BACKOFF * mg, zmp, zmp]))
+                          margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp]))
 
 
 def passive_toe(biped) -> PathConstraint:
@@ -166,6 +169,13 @@ def trunk_roll_zero() -> EventConstraint:
     """Trunk frontal inclination zero at the double support (the paper's choice, Section III-A2)."""
     return EventConstraint("trunk_roll_zero", lambda e: e.rotation("trunk_center")[2, 1], 0.0, 0.0, 0.01,
                            doc="trunk roll = 0 at impact")
+
+
+def step_width_max(width: float) -> EventConstraint:
+    """Step width at most ``width``: the landing toe's lateral distance from the stance toe (m). Not in
+    the paper; without it the reconstructed robot spreads its legs (see the README)."""
+    return EventConstraint("step_width", lambda e: e.position("sw_toe")[1], -np.inf, width, 0.01,
+                           doc=f"step width <= {width} m")
 
 
 # ----------------------------------------------------------------------------- costs -----------------

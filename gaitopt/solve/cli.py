@@ -29,6 +29,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true",
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
+    p.add_argument("--max-step-width", type=float, default=None, metavar="W",
+                   help="bound the step width (lateral distance between the toes at landing), m")
     p.add_argument("--out", type=str, default=None, help="result file (default results/gait_<G>_<v>.json)")
     p.add_argument("--verbose", action="store_true", help="print Ipopt's iterations")
     p.set_defaults(handler=run)
@@ -59,6 +61,9 @@ def parse_inputs(args):
         raise InputError(f"unknown method {args.method!r} (expected one of {', '.join(METHODS)})")
     if not math.isfinite(args.clearance) or args.clearance < 0:
         raise InputError(f"--clearance must be >= 0 m, got {args.clearance!r}")
+    w = args.max_step_width
+    if w is not None and (not math.isfinite(w) or w <= 0):
+        raise InputError(f"--max-step-width must be > 0 m, got {w!r}")
     return gait, speed, nodes
 
 
@@ -71,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
 
     gait, speed, nodes = parse_inputs(args)
     out = check_writable(Path(args.out) if args.out else default_out(gait, speed, args.method))
-    problem = GAITS[gait](speed, clearance=args.clearance, trunk_roll_zero=args.trunk_roll_zero)
+    problem = GAITS[gait](speed, clearance=args.clearance, trunk_roll_zero=args.trunk_roll_zero,
+                          max_step_width=args.max_step_width)
     opts = {"ipopt.print_level": 5} if args.verbose else None
     outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts)
     result = outcome_to_dict(outcome)

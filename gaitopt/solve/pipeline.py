@@ -10,6 +10,7 @@ Stages (each timed; the symbolic build is reported apart from the solve):
 2. the paper's parameterisation (``spline``) solved from it;
 3. for ``method="dt"``: Hermite-Simpson direct transcription, initialised by sampling the spline
    solution on the mesh (its optimum can only be lower: the spline trajectories are feasible for it);
+   if the spline stage failed, dt starts from the first guess instead (a cold start, slower);
 4. :func:`gaitopt.verify.verify` re-checks the optimum with Pinocchio on a 4x finer grid.
 """
 
@@ -39,10 +40,12 @@ class Stage:
     nodes: int
     build_time: float
     result: NLPResult
+    warm: bool = False  #: started from an earlier stage's optimum (else from the first guess)
 
     def stats(self) -> dict:
         r = self.result
-        return {"method": self.method, "nodes": self.nodes, "status": r.status, "success": r.success,
+        return {"method": self.method, "nodes": self.nodes, "warm_start": self.warm, "status": r.status,
+                "success": r.success,
                 "iterations": r.iterations, "wall_time_s": r.wall_time, "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation}
 
@@ -78,8 +81,9 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=
     for name, value in guess_values.items():
         if name in tp.layout:
             tp.layout.set_initial(name, value)
+    tp.initialise_integrals()
     res = solve(tp)
-    return Stage(method.name, getattr(method, "N", getattr(method, "M", 0)), tp.build_time, res), tp
+    return Stage(method.name, getattr(method, "N", getattr(method, "M", 0)), tp.build_time, res, warm), tp
 
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
@@ -97,10 +101,14 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False, ipopt_options=ipopt_options)
     stages = [st_sp]
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
-    if method == "dt" and st_sp.result.success:
+    if method == "dt":
         dt = HermiteSimpson(nodes)
-        carry = {k: v for k, v in values.items() if k.startswith("impact.") or k.endswith(".integral")}
-        st_dt, _ = _stage(problem, dt, traj, carry, warm=True, ipopt_options=ipopt_options)
+        if st_sp.result.success:
+            carry = {k: v for k, v in values.items() if k.startswith("impact.") or k.endswith(".integral")}
+            st_dt, _ = _stage(problem, dt, traj, carry, warm=True, ipopt_options=ipopt_options)
+        else:
+            st_dt, _ = _stage(problem, dt, first, impact_guess(problem, first), warm=False,
+                              ipopt_options=ipopt_options)
         stages.append(st_dt)
         traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
     report = verify(problem, traj, values["impact.V_plus"].ravel(), values["impact.impulse"].ravel(),

@@ -25,27 +25,40 @@ def nominal_step(speed: float) -> tuple[float, float]:
 
 def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02):
     """q (15,) with both feet flat, the swing toe at (step_length, step_width, 0), the trunk upright,
-    midway between the feet, its hips ``crouch`` m below the height of straight legs."""
+    midway between the feet, its hips near ``crouch`` m below the height of straight legs and midway
+    along x (least squares, with the joint angles' squares).
+
+    A small Ipopt problem with the step length as a parameter, solved by continuation: from feet
+    together (bent knees, an easy start) to ``step_length`` in steps of at most 5 cm, each solve
+    warm-started from the previous one (a direct solve from the bent-knee start fails for some step
+    lengths, e.g. 0.33 and 0.35 m)."""
     b, dyn = problem.biped, problem.dyn
     w = b.hip_spacing if step_width is None else step_width
-    q = ca.MX.sym("q", NQ)
+    q, d = ca.MX.sym("q", NQ), ca.MX.sym("d")
     p_sw, R_sw = dyn.placement("sw_toe")(q)
     p_tr, R_tr = dyn.placement("trunk_center")(q)
     seg = b.params.segments
     leg = seg["shank_length"].value + seg["thigh_length"].value
-    z_hip = b.params.foot["ankle_height"].value + np.sqrt(leg**2 - (step_length / 2) ** 2) - crouch
+    z_hip = b.params.foot["ankle_height"].value + ca.sqrt(leg**2 - (d / 2) ** 2) - crouch
+    x_mid = float(dyn.placement("trunk_center")(np.zeros(NQ))[0][0])  # above the ankles at q = 0
     upright = lambda R: ca.vertcat(R[0, 1], R[0, 2], R[1, 2])  # noqa: E731  (R = I near the identity)
-    g = ca.vertcat(p_sw - ca.DM([step_length, w, 0.0]), upright(R_sw), upright(R_tr),
-                   p_tr[2] - z_hip, p_tr[1] - w / 2, q[0])
+    g = ca.vertcat(p_sw - ca.vertcat(d, w, 0.0), upright(R_sw), upright(R_tr), p_tr[1] - w / 2, q[0])
+    # the hips' height and fore-aft place are wishes, not constraints: with the ankle pitch at its
+    # limit a long step needs lower hips
+    f = ca.sumsqr(q) + 1e4 * (p_tr[2] - z_hip) ** 2 + 1e2 * (p_tr[0] - (x_mid + d / 2)) ** 2
     lo, hi = b.limits.lower.copy(), b.limits.upper.copy()
-    solver = ca.nlpsol("ik", "ipopt", {"x": q, "f": ca.sumsqr(q), "g": g},
+    solver = ca.nlpsol("ik", "ipopt", {"x": q, "p": d, "f": f, "g": g},
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
-    x0 = np.zeros(NQ)
-    x0[[4, 11]] = -0.3, 0.3  # knees bent
-    sol = solver(x0=x0, lbx=lo, ubx=hi, lbg=0, ubg=0)
-    if not solver.stats()["success"]:
-        raise SolveError(f"inverse kinematics of the double support failed ({solver.stats()['return_status']})")
-    return np.array(sol["x"]).ravel()
+    x = np.zeros(NQ)
+    x[[4, 11]] = -0.3, 0.3  # knees bent
+    n = max(1, int(np.ceil(abs(step_length) / 0.05)))
+    for dk in np.linspace(0.0, step_length, n + 1)[1:]:
+        sol = solver(x0=x, p=dk, lbx=lo, ubx=hi, lbg=0, ubg=0)
+        if not solver.stats()["success"]:
+            raise SolveError(f"inverse kinematics of the double support failed at step length {dk:.3f} m "
+                             f"({solver.stats()['return_status']})")
+        x = np.array(sol["x"]).ravel()
+    return x
 
 
 def swing_trajectory(problem, step_length: float | None = None, duration: float | None = None,

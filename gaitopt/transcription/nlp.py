@@ -57,6 +57,16 @@ class Transcribed:
     cost_terms: ca.Function  # x -> per-term cost values (N^2.m.s), in problem.costs order
     g_fn: ca.Function  # x -> scaled g
     build_time: float = 0.0
+    #: "<phase>.integral" -> Function x -> the quadrature its integral variables must equal
+    quadratures: dict = field(default_factory=dict)
+
+    def initialise_integrals(self) -> None:
+        """Set the integral variables of the initial guess to the quadratures of its trajectory, so that
+        the integral rows hold and the objective is the guess's true cost (with zeros, Ipopt first
+        lowers the cost by breaking those rows and needs ~200 iterations to recover)."""
+        x0 = np.clip(self.layout.initial(), *self.layout.bounds())  # as solve() will start
+        for name, quad in self.quadratures.items():
+            self.layout.set_initial(name, np.array(quad(x0)))
 
 
 @dataclass
@@ -119,6 +129,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None) -> Transcribe
 
     g, lbg, ubg, rows = [], [], [], []
     rest = []  # (expr, row slice) of rows whose Hessian CasADi derives (not the per-point ones)
+    quadratures = {}
     nodes = []  # per-point Hessian pieces: (Hf, z_block, s, sigma, path row start, n, ng, integral row start, w)
 
     def push(name, expr, lo, hi, kind, structured=False):
@@ -155,6 +166,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None) -> Transcribe
         for name, off, size, _ in blocks:  # per-term views of the point-major path block, for reports
             rows.append(RowBlock(f"{ps.name}/{name}", start + off, size, "path-term", stride=ng, count=n))
         integral = var[f"{ps.name}.integral"]
+        quadratures[f"{ps.name}.integral"] = ca.Function(f"quad_{ps.name}", [x], [ca.mtimes(L, ca.DM(ps.weights))])
         istart = push(f"{ps.name}/integral", (integral - ca.mtimes(L, ca.DM(ps.weights))) / 1e4, 0.0, 0.0,
                       "equality", structured)
         if structured:
@@ -182,7 +194,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None) -> Transcribe
     solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "f": J, "g": gx}, opts)
     return Transcribed(problem, method, layout, solver, np.concatenate(lbg), np.concatenate(ubg), rows,
                        ca.Function("cost_terms", [x], [terms]), ca.Function("g", [x], [gx]),
-                       time.perf_counter() - t0)
+                       time.perf_counter() - t0, quadratures)
 
 
 def _hessian(x, J, ng, rest, nodes, layout) -> ca.Function:

@@ -155,13 +155,16 @@ class PaperSpline:
         return Trajectory({name: T}, sampler, np.linspace(0.0, T, self.M + 1))
 
     def guess_from(self, problem, layout, trajectory: Trajectory, values: dict) -> None:
+        """The spline through ``trajectory``'s ends and midpoint, and the grid samples of that spline
+        (not of ``trajectory``), so that the lifting equalities hold at the initial guess."""
         T = trajectory.T
         q, v, _ = trajectory.sample(np.array([0.0, T / 2, T]))
-        layout.set_initial("spline.q_i", q[0])
-        layout.set_initial("spline.v_i", v[0])
-        layout.set_initial("spline.q_int", q[1])
-        layout.set_initial("spline.q_f", q[2])
-        layout.set_initial("spline.v_f", v[2])
-        layout.set_initial(f"{problem.phases[0].name}.T", T)
-        q, v, a = trajectory.sample(T * simpson(self.M)[0])
-        layout.set_initial(f"{problem.phases[0].name}.z", np.hstack([q, v, a]).T)
+        name = problem.phases[0].name
+        params = {"spline.q_i": q[0], "spline.v_i": v[0], "spline.q_int": q[1], "spline.q_f": q[2],
+                  "spline.v_f": v[2], f"{name}.T": np.array([T])}
+        for k, val in params.items():  # within the bounds, as Ipopt will start
+            b = layout.blocks[k]
+            params[k] = np.clip(val, b.lb.ravel(), b.ub.ravel())
+            layout.set_initial(k, params[k])
+        q, v, a = self.trajectory(problem, params).sample(T * simpson(self.M)[0])
+        layout.set_initial(f"{name}.z", np.hstack([q, v, a]).T)

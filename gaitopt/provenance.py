@@ -36,14 +36,16 @@ def _git(*args: str) -> str | None:
 
 
 def git_commit() -> str:
-    """Return HEAD's commit hash, with ``-dirty`` if the tree has changes, or "unknown"."""
+    """Return HEAD's commit hash, with ``-dirty`` if the tree has changes outside ``results/`` (the
+    outputs that commands regenerate: rewriting a result must not mark its own provenance dirty), or
+    "unknown"."""
     top = _git("rev-parse", "--show-toplevel")
     if top is None or Path(top).resolve() != repo_root():
         return "unknown"  # not a checkout (or the package sits inside another repo)
     head = _git("rev-parse", "HEAD")
     if not head:
         return "unknown"
-    status = _git("status", "--porcelain")
+    status = _git("status", "--porcelain", "--", ".", ":(exclude)results")
     # a failed status check is reported as dirty: never claim a clean tree unverified
     return head + "-dirty" if status is None or status else head
 

@@ -46,6 +46,9 @@ def test_clean_and_dirty_detection(tmp_path, monkeypatch):
     head = git("rev-parse", "HEAD")
     monkeypatch.setattr(prov, "repo_root", lambda: tmp_path.resolve())
     assert prov.git_commit() == head
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "r.json").write_text("{}")  # outputs do not count
+    assert prov.git_commit() == head
     (tmp_path / "a").write_text("2")
     assert prov.git_commit() == head + "-dirty"
 

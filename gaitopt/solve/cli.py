@@ -32,6 +32,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--max-step-width", type=float, default=None, metavar="W",
                    help="bound the step width (lateral distance between the toes at landing), m")
     p.add_argument("--out", type=str, default=None, help="result file (default results/gait_<G>_<v>.json)")
+    p.add_argument("--compile", action="store_true",
+                   help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
     p.add_argument("--verbose", action="store_true", help="print Ipopt's iterations")
     p.set_defaults(handler=run)
 
@@ -79,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     problem = GAITS[gait](speed, clearance=args.clearance, trunk_roll_zero=args.trunk_roll_zero,
                           max_step_width=args.max_step_width)
     opts = {"ipopt.print_level": 5} if args.verbose else None
-    outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts)
+    outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile)
     result = outcome_to_dict(outcome)
     print(summary(result))
     if result["status"] != "optimal":

@@ -73,10 +73,17 @@ class Outcome:
         return "optimal"
 
 
-def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=None) -> tuple[Stage, object]:
+def warm_values(values: dict) -> dict:
+    """What an optimum hands to the next stage besides its trajectory: the impact's V+ and impulse and
+    the cost integrals."""
+    return {k: v for k, v in values.items() if k.startswith("impact.") or k.endswith(".integral")}
+
+
+def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=None,
+           compile: bool = False) -> tuple[Stage, object]:
     opts = dict(WARM_START_OPTIONS if warm else {})
     opts.update(ipopt_options or {})
-    tp = transcribe(problem, method, opts)
+    tp = transcribe(problem, method, opts, compile=compile)
     method.guess_from(problem, tp.layout, guess_traj, guess_values)
     for name, value in guess_values.items():
         if name in tp.layout:
@@ -87,8 +94,9 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=
 
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
-               ipopt_options: dict | None = None, verify_factor: int = 4) -> Outcome:
-    """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring."""
+               ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False) -> Outcome:
+    """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring. ``compile``:
+    evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`)."""
     if method not in METHODS:
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
@@ -98,17 +106,18 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
     spline = PaperSpline(spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
-    st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False, ipopt_options=ipopt_options)
+    st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False,
+                      ipopt_options=ipopt_options, compile=compile)
     stages = [st_sp]
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
     if method == "dt":
         dt = HermiteSimpson(nodes)
         if st_sp.result.success:
-            carry = {k: v for k, v in values.items() if k.startswith("impact.") or k.endswith(".integral")}
-            st_dt, _ = _stage(problem, dt, traj, carry, warm=True, ipopt_options=ipopt_options)
+            st_dt, _ = _stage(problem, dt, traj, warm_values(values), warm=True, ipopt_options=ipopt_options,
+                              compile=compile)
         else:
             st_dt, _ = _stage(problem, dt, first, impact_guess(problem, first), warm=False,
-                              ipopt_options=ipopt_options)
+                              ipopt_options=ipopt_options, compile=compile)
         stages.append(st_dt)
         traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
     report = verify(problem, traj, values["impact.V_plus"].ravel(), values["impact.impulse"].ravel(),

@@ -22,6 +22,7 @@ import numpy as np
 
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.robot.model import NQ
+from gaitopt.transcription.compiled import compile_functions
 from gaitopt.transcription.layout import Layout
 
 J_REF = 1000.0  # N^2.m.s, cost scale: the paper's costs are a few thousand
@@ -83,9 +84,10 @@ class NLPResult:
     max_scaled_violation: float = field(default=np.nan)
 
 
-def _node_function(problem, phase_name: str):
-    """Per-point Function z = (q, v, a) (45,), s, sigma -> (g scaled, L per cost term), its Hessian
-    Function, the term blocks within g and the scaled bounds of one point."""
+def _node_function(problem, phase_name: str, compile: bool = False):
+    """Per-point Function z = (q, v, a) (45,), s, sigma -> (g scaled, L per cost term), its Jacobian
+    and Hessian Functions (compiled to C if ``compile``, see :mod:`gaitopt.transcription.compiled`),
+    the term blocks within g and the scaled bounds of one point."""
     dyn = problem.dyn
     z, s, sigma = ca.SX.sym("z", 3 * NQ), ca.SX.sym("s"), ca.SX.sym("sigma")
     ctx = NodeContext(dyn, z[:NQ], z[NQ:2 * NQ], z[2 * NQ:], s, sigma)
@@ -108,11 +110,14 @@ def _node_function(problem, phase_name: str):
     H = ca.hessian(ca.dot(lam, g) + ca.dot(nu, L), z)[0]
     Hf = ca.Function(f"node_hess_{phase_name}", [z, s, sigma, lam, nu], [H])
     Jf = ca.Function(f"node_jac_{phase_name}", [z, s, sigma], [ca.jacobian(g, z), ca.jacobian(L, z)])
+    if compile:
+        Jf, Hf = compile_functions([Jf, Hf])
     return F, (Jf, Hf), blocks, np.concatenate(lb), np.concatenate(ub)
 
 
-def transcribe(problem, method, ipopt_options: dict | None = None) -> Transcribed:
-    """Build the NLP of ``problem`` with ``method`` and create its Ipopt solver."""
+def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool = False) -> Transcribed:
+    """Build the NLP of ``problem`` with ``method`` and create its Ipopt solver (``compile``: the
+    per-point Jacobians and Hessians as compiled C, cached)."""
     t0 = time.perf_counter()
     layout = Layout()
     method.declare(problem, layout)
@@ -150,7 +155,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None) -> Transcribe
 
     nph = len(samples)
     for ip, ps in enumerate(samples):
-        F, (Jf, Hf), blocks, lb, ub = _node_function(problem, ps.name)
+        F, (Jf, Hf), blocks, lb, ub = _node_function(problem, ps.name, compile)
         n = len(ps.s)
         sigma = (ip + ps.s) / nph  # step-normalised time for the clearance profile (phases in equal shares)
         z = ca.vertcat(ps.Q, ps.V, ps.A)

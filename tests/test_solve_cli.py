@@ -49,3 +49,16 @@ def test_prototyping_example_runs(capsys):
     text = capsys.readouterr().out
     assert "status optimal" in text and "'smooth'" in text
     assert "trunk_pitch: max violation" in text and "swing_height: max violation" in text
+
+
+def test_solve_with_compiled_derivatives(compiled_cache, tmp_path, monkeypatch, capsys):
+    """``--compile``: the same gait, solved with the per-point derivatives compiled (and cached)."""
+    import json
+
+    monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
+    out = tmp_path / "a.json"
+    assert main(["solve", "--gait", "A", "--speed", "1.0", "--nodes", "6", "--compile", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["status"] == "optimal" and result["max_violation"] <= 1e-6
+    assert all(st["compiled"] for st in result["solver"]["stages"])
+    assert len(list(compiled_cache.glob("nodes_*.so"))) >= 1

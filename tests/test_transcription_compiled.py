@@ -44,9 +44,9 @@ def test_missing_compiler_is_a_one_line_error(tmp_path, monkeypatch):
     assert list(tmp_path.glob("nodes_*.so")) == []
 
 
-def test_gait_a_node_derivatives_compiled_equal_interpreted(tmp_path, monkeypatch):
-    """The real per-point Jacobian and Hessian of gait A (~30 s of gcc)."""
-    monkeypatch.setenv("GAITOPT_CACHE", str(tmp_path))
+def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monkeypatch):
+    """The real per-point Jacobian and Hessian of gait A (~30 s of gcc, once per session)."""
+    monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
     prob = gait_a(1.0)
     _, (Jf, Hf), *_ = _node_function(prob, "flat")
     _, (Jc, Hc), *_ = _node_function(prob, "flat", compile=True)

@@ -41,10 +41,12 @@ class Stage:
     build_time: float
     result: NLPResult
     warm: bool = False  #: started from an earlier stage's optimum (else from the first guess)
+    compiled: bool = False  #: per-point derivatives compiled to C
 
     def stats(self) -> dict:
         r = self.result
-        return {"method": self.method, "nodes": self.nodes, "warm_start": self.warm, "status": r.status,
+        return {"method": self.method, "nodes": self.nodes, "warm_start": self.warm, "compiled": self.compiled,
+                "status": r.status,
                 "success": r.success,
                 "iterations": r.iterations, "wall_time_s": r.wall_time, "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation}
@@ -90,7 +92,8 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=
             tp.layout.set_initial(name, value)
     tp.initialise_integrals()
     res = solve(tp)
-    return Stage(method.name, getattr(method, "N", getattr(method, "M", 0)), tp.build_time, res, warm), tp
+    nodes = getattr(method, "N", getattr(method, "M", 0))
+    return Stage(method.name, nodes, tp.build_time, res, warm, compile), tp
 
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,

@@ -46,9 +46,8 @@ class Stage:
     def stats(self) -> dict:
         r = self.result
         return {"method": self.method, "nodes": self.nodes, "warm_start": self.warm, "compiled": self.compiled,
-                "status": r.status,
-                "success": r.success,
-                "iterations": r.iterations, "wall_time_s": r.wall_time, "build_time_s": self.build_time,
+                "status": r.status, "success": r.success, "iterations": r.iterations, "wall_time_s": r.wall_time,
+                "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation}
 
 

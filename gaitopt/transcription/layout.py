@@ -82,6 +82,11 @@ class Layout:
         """Scaled initial guess."""
         return self._vec("x0")
 
+    def clipped(self, name: str, value) -> np.ndarray:
+        """``value`` (physical) clipped to the bounds of block ``name``, in the block's shape."""
+        b = self.blocks[name]
+        return np.clip(_full(value, b.shape), b.lb, b.ub)
+
     def set_initial(self, name: str, value) -> None:
         b = self.blocks[name]
         b.x0 = _full(value, b.shape)

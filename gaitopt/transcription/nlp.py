@@ -170,10 +170,9 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
         ng = G.shape[0]
         for name, off, size, _ in blocks:  # per-term views of the point-major path block, for reports
             rows.append(RowBlock(f"{ps.name}/{name}", start + off, size, "path-term", stride=ng, count=n))
-        integral = var[f"{ps.name}.integral"]
-        quadratures[f"{ps.name}.integral"] = ca.Function(f"quad_{ps.name}", [x], [ca.mtimes(L, ca.DM(ps.weights))])
-        istart = push(f"{ps.name}/integral", (integral - ca.mtimes(L, ca.DM(ps.weights))) / 1e4, 0.0, 0.0,
-                      "equality", structured)
+        integral, quad = var[f"{ps.name}.integral"], ca.mtimes(L, ca.DM(ps.weights))
+        quadratures[f"{ps.name}.integral"] = ca.Function(f"quad_{ps.name}", [x], [quad])
+        istart = push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
         if structured:
             nodes.append((Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral))
 

@@ -163,8 +163,7 @@ class PaperSpline:
         params = {"spline.q_i": q[0], "spline.v_i": v[0], "spline.q_int": q[1], "spline.q_f": q[2],
                   "spline.v_f": v[2], f"{name}.T": np.array([T])}
         for k, val in params.items():  # within the bounds, as Ipopt will start
-            b = layout.blocks[k]
-            params[k] = np.clip(val, b.lb.ravel(), b.ub.ravel())
+            params[k] = layout.clipped(k, val)
             layout.set_initial(k, params[k])
         q, v, a = self.trajectory(problem, params).sample(T * simpson(self.M)[0])
         layout.set_initial(f"{name}.z", np.hstack([q, v, a]).T)

@@ -4,7 +4,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from gaitopt.robot.model import default_params_path, load_biped, urdf_path_for
+from gaitopt.provenance import problems_dir
+from gaitopt.robot.model import check_urdf_current, default_params_path, load_biped, urdf_path_for
 from gaitopt.robot.params import load_params
 from gaitopt.robot.urdf import FOOT_POINTS, JOINT_NAMES, foot_points, generate_urdf, joint_limits
 
@@ -16,11 +17,32 @@ def biped():
     return load_biped(default_params_path())
 
 
-def test_committed_urdf_is_a_fresh_generation():
-    params = load_params(default_params_path())
-    committed = urdf_path_for(params.path).read_bytes()
+def robot_files():
+    """Every robot parameter file under problems/ (a TOML file with a [robot] section)."""
+    files = sorted(f for f in problems_dir().glob("*/*.toml") if "\n[robot]" in "\n" + f.read_text())
+    assert default_params_path() in files
+    return files
+
+
+@pytest.mark.parametrize("path", robot_files(), ids=lambda f: f.parent.name)
+def test_committed_urdf_is_a_fresh_generation(path):
+    params = load_params(path)
+    urdf = urdf_path_for(params.path)
+    assert urdf.exists(), f"run `python scripts/generate_urdf.py {path}` and commit {urdf}"
     fresh = generate_urdf(params).encode()
-    assert committed == fresh, "run `python scripts/generate_urdf.py` and commit problems/hydroid/hydroid.urdf"
+    assert urdf.read_bytes() == fresh, f"run `python scripts/generate_urdf.py {path}` and commit {urdf}"
+    check_urdf_current(params, urdf)  # what load_biped checks: no error
+
+
+def test_anthropometric_robot_is_the_first_reconstruction():
+    """The second robot keeps the anthropometric values; its provenance says so."""
+    path = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
+    p = load_params(path)
+    assert p.name == "hydroid-anthropometric"
+    assert "anthropometric reconstruction" in path.read_text().split("[robot]")[0]
+    assert p.total_mass == pytest.approx(40.75, abs=1e-9)
+    assert p.bodies["thigh"].mass.source.startswith("anthropometric")
+    assert load_biped(path).mass == pytest.approx(40.75, abs=1e-9)
 
 
 def test_generation_is_deterministic_and_tracks_parameters(tmp_path):

@@ -154,12 +154,34 @@ def urdf_path_for(params_path: Path) -> Path:
     return Path(params_path).with_suffix(".urdf")
 
 
+def check_urdf_current(params: RobotParams, urdf: Path) -> None:
+    """Prove that ``urdf`` is the generation of ``params``: its text equals ``generate_urdf(params)``.
+
+    The parameter file is the single source of truth and the URDF beside it is derived from it. An edited
+    parameter file with the old URDF would load silently with the old masses and lengths (the model reads
+    the URDF). Comparing texts costs about 1.5 ms (generation is string formatting), so the check runs on
+    every load; generating into a cache instead would leave the committed URDF, which other tools read,
+    free to go stale. Raises InputError (one line naming both files and the fix) if the URDF is missing,
+    unreadable or stale.
+    """
+    fix = f"run `python scripts/generate_urdf.py {params.path}`"
+    try:
+        text = urdf.read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"{urdf} missing: {fix}") from None
+    except OSError as e:
+        raise InputError(f"cannot read {urdf}: {e.strerror or e}") from None
+    if text != generate_urdf(params).encode():
+        raise InputError(f"{urdf} is not the generation of {params.path} (stale URDF): {fix}")
+
+
 def load_biped(params_path: str | Path) -> Biped:
-    """Load a parameter file and its committed URDF. Raises InputError if the URDF is missing."""
+    """Load a parameter file and its URDF, after proving the URDF is the file's generation.
+
+    Raises InputError for a bad parameter file, or a missing or stale URDF (see check_urdf_current)."""
     params = load_params(params_path)
     urdf = urdf_path_for(params.path)
-    if not urdf.exists():
-        raise InputError(f"{urdf} missing: run `python scripts/generate_urdf.py {params.path}`")
+    check_urdf_current(params, urdf)
     return Biped(params, urdf)
 
 
@@ -169,4 +191,4 @@ def default_params_path() -> Path:
     return problems_dir() / "hydroid" / "hydroid.toml"
 
 
-__all__ = ["Biped", "Limits", "load_biped", "urdf_path_for", "generate_urdf", "NQ", "NA", "default_params_path"]
+__all__ = ["Biped", "Limits", "load_biped", "check_urdf_current", "urdf_path_for", "generate_urdf", "NQ", "NA", "default_params_path"]

@@ -1,14 +1,28 @@
-"""Speed of the two transcriptions on gait A at 1 m/s, side by side in one run, and mesh convergence.
+"""The paper's method against ours, side by side in one run; where dt's time goes; mesh convergence.
 
-    python scripts/benchmark.py [--nodes 10] [--speed 1.0] [--compile] [--mesh]
+    python scripts/benchmark.py [--gaits A,B] [--nodes 20] [--speed 1.0] [--json PATH]
+        [--paper-max-iter 2000] [--paper-budget 1800] [--no-paper] [--compile] [--mesh]
 
-Prints, for the paper's splines (from the inverse-kinematics first guess), the direct transcription
-warm-started from the spline optimum, and the direct transcription from the first guess (cold): build
-time, solve time, Ipopt iterations and cost. With --compile, dt warm-started at 2N intervals, three
-times each with interpreted and compiled per-point derivatives, alternating (the first compiled build
-runs gcc in a fresh cache; the others load the cached library). With --mesh, the dt optimum at N is refined to 2N and 4N
-(each warm-started from the previous optimum, so the three belong to the same local minimum) and the
-costs are printed with their verification. Ratios hold on a noisy machine; absolute times do not.
+For each gait, from the same first guess (inverse kinematics of the double support), to a verified
+optimum (gaitopt.verify, Pinocchio on a 4x finer grid), one row per method:
+
+    paper        the paper's splines in their raw parameters, SLSQP with finite differences
+                 (gaitopt/baseline/paper_way.py), on the spline grid of the dt pipeline;
+    spline       the same splines, lifted samples, Ipopt with exact derivatives (solve_gait method="spline");
+    dt           the dt pipeline: spline stage, then dt warm-started from it (solve_gait, the default);
+    dt-compiled  the same with compiled per-point derivatives (the gcc cache, default ~/.cache/gaitopt);
+    dt-cold      dt from the first guess with Ipopt's default start options (no spline stage).
+
+Columns: build s, solve s and iterations (SLSQP or Ipopt) summed over the method's stages (the dt
+pipeline: spline + dt; each stage is in the JSON rows' "stages"), function evaluations (SLSQP: model evaluations, each the cost
+and all constraints, finite differences included; Ipopt: evaluations of the objective, when the
+NLP result carries Ipopt's counters), cost (N^2.m.s, recomputed by the verification), verified, and the
+pipeline's wall time from the first guess to the verified optimum, every stage included. Then, per
+gait, Ipopt's timing statistics of one warm-started dt solve per iteration (interpreted and compiled).
+
+With --compile, dt warm-started at 2N, three times each with interpreted and compiled derivatives,
+alternating, in a fresh cache (gait A). With --mesh, the dt optimum at N refined to 2N and 4N (gait A).
+Ratios hold on a noisy machine; absolute times do not.
 """
 
 import argparse
@@ -16,75 +30,218 @@ import os
 import sys
 import tempfile
 import time
+from types import SimpleNamespace
 
-from gaitopt.problem import gait_a
-from gaitopt.solve.pipeline import _stage, warm_values
+from gaitopt.errors import InputError
+from gaitopt.io import atomic_write_json, check_writable
+from gaitopt.problem import GAITS
+from gaitopt.provenance import provenance
+from gaitopt.solve.pipeline import SPLINE_WARM_NODES, _stage, solve_gait, warm_values
 from gaitopt.transcription.guess import impact_guess, swing_trajectory
 from gaitopt.transcription.hermite_simpson import HermiteSimpson
-from gaitopt.transcription.spline import PaperSpline
 from gaitopt.verify import verify
 
-
-def row(label, st):
-    r = st.result
-    return (f"{label:<28} {st.build_time:8.2f} {r.wall_time:8.2f} {r.iterations:6d} {r.cost:12.3f}  "
-            f"{r.status}")
+#: Ipopt's own defaults, overriding the pipeline's warm-start options for the cold row
+COLD_START = {"ipopt.mu_init": 0.1, "ipopt.bound_push": 0.01, "ipopt.bound_frac": 0.01}
+TIMERS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 
-def compare_compiled(prob, sp, st_sp, nodes: int, repeats: int = 3) -> None:
+def _row(gait, method, build, solve, iters, evals, cost, verified, pipeline, **extra) -> dict:
+    return dict(gait=gait, method=method, build_s=build, solve_s=solve, pipeline_s=pipeline, iterations=iters,
+                evaluations=evals, cost=cost, verified=bool(verified), **extra)
+
+
+def _ipopt_evals(stages):
+    counts = [getattr(st.result, "timing", {}).get("n_call_nlp_f") for st in stages]
+    return None if any(c is None for c in counts) else int(sum(counts))
+
+
+def _timed_solve(gait, label, prob, **kw) -> tuple[dict, object]:
+    t0 = time.perf_counter()
+    out = solve_gait(prob, **kw)
+    wall = time.perf_counter() - t0
+    fin = out.final
+    row = _row(gait, label, sum(st.build_time for st in out.stages), sum(st.result.wall_time for st in out.stages),
+               sum(st.result.iterations for st in out.stages), _ipopt_evals(out.stages), out.report.cost,
+               out.status == "optimal", wall,
+               cost_nlp=fin.result.cost, status=out.status, stages=[st.stats() for st in out.stages])
+    return row, out
+
+
+def _paper(gait, prob, nodes, max_iter, budget) -> tuple[dict, object]:
+    from gaitopt.baseline import paper_way
+
+    def progress(it, wall, cost, viol):
+        print(f"  [paper, gait {gait}] iteration {it:5d}  {wall:8.1f} s  cost {cost:12.3f}  "
+              f"max violation {viol:.2e}", flush=True)
+
+    out = paper_way.run(prob, nodes, max_iter=max_iter, time_budget=budget, record_every=100, progress=progress)
+    r = out.result
+    row = _row(gait, "paper", out.nlp.build_time, r.wall_time, r.iterations, r.evaluations, out.report.cost,
+               out.status == "optimal", out.pipeline_time, cost_nlp=r.cost, status=out.status,
+               slsqp_status=r.status, max_violation=r.max_scaled_violation, unknowns=out.nlp.params.size)
+    return row, out
+
+
+def side_by_side(gait, prob, nodes, spline_nodes, paper: bool, max_iter, budget) -> tuple[list[dict], object]:
+    rows = []
+    if paper:
+        rows.append(_paper(gait, prob, spline_nodes, max_iter, budget)[0])
+    rows.append(_timed_solve(gait, "spline", prob, method="spline", nodes=spline_nodes)[0])
+    row, dt_out = _timed_solve(gait, "dt", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes)
+    rows.append(row)
+    rows.append(_timed_solve(gait, "dt-compiled", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes,
+                             compile=True)[0])
+
+    t0 = time.perf_counter()  # dt-cold: the pipeline's dt stage from the first guess, Ipopt's default start
+    first = swing_trajectory(prob)
+    cold = solve_gait(prob, method="dt", nodes=nodes, guess=SimpleNamespace(trajectory=first,
+                      values=impact_guess(prob, first)), ipopt_options=COLD_START)
+    fin = cold.final
+    rows.append(_row(gait, "dt-cold", fin.build_time, fin.result.wall_time, fin.result.iterations,
+                     _ipopt_evals(cold.stages), cold.report.cost, cold.status == "optimal",
+                     time.perf_counter() - t0, cost_nlp=fin.result.cost, status=cold.status))
+    return rows, dt_out
+
+
+def print_table(rows) -> None:
+    print(f"\n{'gait':<5}{'method':<13}{'build s':>9}{'solve s':>10}{'pipeline s':>11}{'iter':>7}{'f evals':>9}"
+          f"{'cost':>11}  verified")
+    for r in rows:
+        ev = "-" if r["evaluations"] is None else f"{r['evaluations']:d}"
+        print(f"{r['gait']:<5}{r['method']:<13}{r['build_s']:9.2f}{r['solve_s']:10.2f}{r['pipeline_s']:11.2f}"
+              f"{r['iterations']:7d}{ev:>9}{r['cost']:11.3f}  {'yes' if r['verified'] else 'no'}"
+              f"  ({r.get('status', '')})")
+    for gait in dict.fromkeys(r["gait"] for r in rows):
+        by = {r["method"]: r for r in rows if r["gait"] == gait}
+        if "paper" in by:
+            for m in ("dt", "dt-compiled"):
+                print(f"gait {gait}: pipeline time, paper / {m} = {by['paper']['pipeline_s'] / by[m]['pipeline_s']:.1f}x;"
+                      f" cost {m} / paper = {by[m]['cost'] / by['paper']['cost']:.3f}")
+
+
+def breakdown(gait, prob, dt_out, nodes) -> list[dict]:
+    """Ipopt's timing statistics of one warm-started dt solve (from the spline stage of ``dt_out``), per
+    iteration: function, gradient, Jacobian and Hessian evaluations, and the rest (MUMPS and Ipopt)."""
+    sp = dt_out.stages[0]
+    traj = _spline_trajectory(prob, sp)
+    out = []
+    print(f"\ngait {gait}: dt (warm, N = {nodes}) per Ipopt iteration, ms (Ipopt's timing statistics)")
+    print(f"{'':<13}{'iter':>6}{'total':>9}" + "".join(f"{t[4:]:>10}" for t in TIMERS) + f"{'rest':>9}"
+          + "  calls f/g/grad_f/jac_g/hess_l")
+    for compiled in (False, True):
+        st, tp = _stage(prob, HermiteSimpson(nodes), traj, warm_values(sp.result.values), warm=True, compile=compiled)
+        s = tp.solver.stats()
+        n = max(st.result.iterations, 1)
+        total = s["t_wall_total"]
+        parts = {t: s[f"t_wall_{t}"] for t in TIMERS}
+        rest = total - sum(parts.values())
+        print(f"{'compiled' if compiled else 'interpreted':<13}{n:6d}{1e3 * total / n:9.1f}"
+              + "".join(f"{1e3 * parts[t] / n:10.2f}" for t in TIMERS) + f"{1e3 * rest / n:9.1f}  "
+              + "/".join(str(s[f"n_call_{t}"]) for t in TIMERS))
+        out.append(dict(gait=gait, compiled=compiled, iterations=n, t_wall_total=total, rest_s=rest,
+                        **{f"t_wall_{t}": parts[t] for t in TIMERS}, **{f"n_call_{t}": s[f"n_call_{t}"] for t in TIMERS}))
+    return out
+
+
+def _spline_trajectory(prob, stage):
+    from gaitopt.transcription.spline import PaperSpline
+
+    return PaperSpline(stage.nodes).trajectory(prob, stage.result.values)
+
+
+def compare_compiled(prob, traj, values, nodes: int, repeats: int = 3) -> None:
     """dt warm-started from the spline optimum at ``nodes`` intervals, interpreted and compiled per-point
     derivatives alternately (the first compiled build runs gcc in a fresh cache)."""
-    traj = sp.trajectory(prob, st_sp.result.values)
     print(f"\ndt (warm) at N = {nodes}: interpreted vs compiled per-point derivatives, alternating")
     print(f"{'':<14} {'build s':>8} {'solve s':>8} {'iter':>6} {'hess s':>8} {'jac_g s':>8} {'cost':>12}")
     with tempfile.TemporaryDirectory() as cache:
+        old = os.environ.get("GAITOPT_CACHE")
         os.environ["GAITOPT_CACHE"] = cache
-        for _ in range(repeats):
-            for compiled in (False, True):
-                st, tp = _stage(prob, HermiteSimpson(nodes), traj, warm_values(st_sp.result.values), warm=True,
-                                compile=compiled)
-                t = tp.solver.stats()
-                print(f"{'compiled' if compiled else 'interpreted':<14} {st.build_time:8.2f} {st.result.wall_time:8.2f} "
-                      f"{st.result.iterations:6d} {t['t_wall_nlp_hess_l']:8.2f} {t['t_wall_nlp_jac_g']:8.2f} "
-                      f"{st.result.cost:12.3f}")
+        try:
+            for _ in range(repeats):
+                for compiled in (False, True):
+                    st, tp = _stage(prob, HermiteSimpson(nodes), traj, warm_values(values), warm=True,
+                                    compile=compiled)
+                    t = tp.solver.stats()
+                    print(f"{'compiled' if compiled else 'interpreted':<14} {st.build_time:8.2f} "
+                          f"{st.result.wall_time:8.2f} {st.result.iterations:6d} {t['t_wall_nlp_hess_l']:8.2f} "
+                          f"{t['t_wall_nlp_jac_g']:8.2f} {st.result.cost:12.3f}")
+        finally:
+            if old is None:
+                os.environ.pop("GAITOPT_CACHE", None)
+            else:
+                os.environ["GAITOPT_CACHE"] = old
+
+
+def mesh_convergence(prob, dt_out, nodes: int) -> None:
+    print("\nmesh convergence (dt, each level warm-started from the previous optimum)")
+    print(f"{'N':>4} {'cost (NLP)':>12} {'cost (Pinocchio)':>17} {'max violation':>14} {'T s':>8} {'iter':>6}"
+          "  worst constraint")
+    prev, st = dt_out.trajectory, dt_out.final
+    for N in (nodes, 2 * nodes, 4 * nodes):
+        m = HermiteSimpson(N)
+        if N != nodes:
+            st, _ = _stage(prob, m, prev, warm_values(st.result.values), warm=True)
+        traj = m.trajectory(prob, st.result.values)
+        rep = verify(prob, traj, st.result.values["impact.V_plus"].ravel(), st.result.values["impact.impulse"].ravel())
+        worst = max(rep.violations.values(), key=lambda v: v.value)
+        print(f"{N:4d} {st.result.cost:12.4f} {rep.cost:17.4f} {rep.max_violation:14.2e} {traj.T:8.4f} "
+              f"{st.result.iterations:6d}  {worst.name} ({worst.where})")
+        prev = traj
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="gaitopt speed benchmark")
-    ap.add_argument("--nodes", type=int, default=10)
+    ap = argparse.ArgumentParser(description="gaitopt: the paper's method against ours, side by side")
+    ap.add_argument("--gaits", default=",".join(GAITS), help="comma-separated gaits (default: all)")
+    ap.add_argument("--nodes", type=int, default=20, help="dt mesh intervals (default 20, gaitopt solve's)")
+    ap.add_argument("--spline-nodes", type=int, default=SPLINE_WARM_NODES,
+                    help=f"grid intervals of the paper and spline rows (default {SPLINE_WARM_NODES}, the dt pipeline's)")
     ap.add_argument("--speed", type=float, default=1.0)
-    ap.add_argument("--compile", action="store_true", help="also time the stages with compiled derivatives")
-    ap.add_argument("--mesh", action="store_true", help="also refine the dt optimum to 2N and 4N")
+    ap.add_argument("--paper-max-iter", type=int, default=2000, help="SLSQP iteration budget")
+    ap.add_argument("--paper-budget", type=float, default=1800.0, help="SLSQP wall-time budget, s")
+    ap.add_argument("--no-paper", action="store_true", help="skip the paper's way (SLSQP)")
+    ap.add_argument("--json", metavar="PATH", help="write the side-by-side rows as JSON")
+    ap.add_argument("--compile", action="store_true", help="also compare interpreted and compiled dt at 2N (gait A)")
+    ap.add_argument("--mesh", action="store_true", help="also refine the dt optimum to 2N and 4N (gait A)")
     args = ap.parse_args(argv)
-    prob = gait_a(args.speed)
-    first = swing_trajectory(prob)
-    sp = PaperSpline(args.nodes)
-    st_sp, _ = _stage(prob, sp, first, impact_guess(prob, first), warm=False)
-    traj = sp.trajectory(prob, st_sp.result.values)
-    st_dt, _ = _stage(prob, HermiteSimpson(args.nodes), traj, warm_values(st_sp.result.values), warm=True)
-    st_cold, _ = _stage(prob, HermiteSimpson(args.nodes), first, impact_guess(prob, first), warm=False)
-    print(f"gait A at {args.speed} m/s, N = {args.nodes}")
-    print(f"{'':<28} {'build s':>8} {'solve s':>8} {'iter':>6} {'cost':>12}")
-    print(row("spline (first guess)", st_sp))
-    print(row("dt (warm, from spline)", st_dt))
-    print(row("dt (cold, first guess)", st_cold))
-    if args.compile:
-        compare_compiled(prob, sp, st_sp, 2 * args.nodes)
-    if args.mesh:
-        print("\nmesh convergence (dt, each level warm-started from the previous optimum)")
-        print(f"{'N':>4} {'cost (NLP)':>12} {'cost (Pinocchio)':>17} {'max violation':>14} {'T s':>8} {'iter':>6}"
-              "  worst constraint")
-        prev, st = HermiteSimpson(args.nodes).trajectory(prob, st_dt.result.values), st_dt
-        for N in (args.nodes, 2 * args.nodes, 4 * args.nodes):
-            m = HermiteSimpson(N)
-            if N != args.nodes:
-                st, _ = _stage(prob, m, prev, warm_values(st.result.values), warm=True)
-            traj = m.trajectory(prob, st.result.values)
-            rep = verify(prob, traj, st.result.values["impact.V_plus"].ravel(), st.result.values["impact.impulse"].ravel())
-            worst = max(rep.violations.values(), key=lambda v: v.value)
-            print(f"{N:4d} {st.result.cost:12.4f} {rep.cost:17.4f} {rep.max_violation:14.2e} {traj.T:8.4f} "
-                  f"{st.result.iterations:6d}  {worst.name} ({worst.where})")
-            prev = traj
+    try:
+        gaits = [g.strip().upper() for g in args.gaits.split(",") if g.strip()]
+        bad = [g for g in gaits if g not in GAITS]
+        if bad or not gaits:
+            raise InputError(f"unknown gait {bad[0] if bad else args.gaits!r} (expected {', '.join(GAITS)})")
+        if min(args.nodes, args.spline_nodes) < 4:
+            raise InputError(f"--nodes and --spline-nodes must be >= 4, got {args.nodes} and {args.spline_nodes}")
+        if args.json:
+            check_writable(args.json)
+    except InputError as e:
+        print(f"benchmark: error: {e}", file=sys.stderr)
+        return 2
+    rows, outcomes = [], {}
+    for gait in gaits:
+        prob = GAITS[gait](args.speed)
+        print(f"gait {gait} at {args.speed} m/s: dt N = {args.nodes}, spline grid {args.spline_nodes}", flush=True)
+        r, dt_out = side_by_side(gait, prob, args.nodes, args.spline_nodes, not args.no_paper, args.paper_max_iter,
+                                 args.paper_budget)
+        rows += r
+        outcomes[gait] = (prob, dt_out)
+        print_table(r)
+    print("\nside by side")
+    print_table(rows)
+    for gait, (prob, dt_out) in outcomes.items():
+        breakdown(gait, prob, dt_out, args.nodes)
+    if args.json:
+        prov = provenance()
+        atomic_write_json(args.json, [dict(r, speed=args.speed, nodes=args.nodes, spline_nodes=args.spline_nodes,
+                                           git_commit=prov["git_commit"], created=prov["created"]) for r in rows])
+        print(f"\nwrote {args.json}")
+    if (args.compile or args.mesh) and "A" in outcomes:
+        prob, dt_out = outcomes["A"]
+        if args.compile:
+            sp = dt_out.stages[0]
+            compare_compiled(prob, _spline_trajectory(prob, sp), sp.result.values, 2 * args.nodes)
+        if args.mesh:
+            mesh_convergence(prob, dt_out, args.nodes)
     return 0
 
 

@@ -1,0 +1,1 @@
+"""Baselines to measure gaitopt against (not used by ``gaitopt solve``)."""

@@ -1,0 +1,142 @@
+"""``gaitopt sweep`` (speed sweeps), ``gaitopt plot-sweep`` (Figs. 9 and 10 from the CSV) and
+``gaitopt report`` (the paper's claims against the CSV).
+
+Exit codes: 0 done (infeasible points are results, recorded in the CSV), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+
+def add_parser(subparsers) -> None:
+    from gaitopt.sweep.tasks import GAIT_VARIANTS
+
+    p = subparsers.add_parser("sweep", help="solve gaits over a range of speeds (resumable, parallel)",
+                              description="Solve each gait at each speed with continuation and multi-start, "
+                                          "find each gait's maximum speed by bisection, and write one CSV "
+                                          "row and one JSON per point (a rerun completes an interrupted sweep).")
+    p.add_argument("--gaits", nargs="+", default=["A", "B", "B-impactless"], metavar="GAIT",
+                   help=f"sweep gaits ({', '.join(GAIT_VARIANTS)}; default all three, in this order)")
+    p.add_argument("--speeds", default="0.2:2.4:0.1", help="LO:HI:STEP (HI included) or v1,v2,... m/s")
+    p.add_argument("--robot", default=None, metavar="PATH", help="robot parameter file (default: the default robot)")
+    p.add_argument("--out", default=None, help="sweep directory (default results/sweep; created)")
+    p.add_argument("--workers", type=str, default=None,
+                   help="local worker processes (default: the number of CPUs; 1 runs in this process)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the starts on the Dask distributed cluster at ADDRESS (gaitopt[distributed])")
+    p.add_argument("--starts", type=str, default="2",
+                   help="starts per point, best verified optimum kept (default 2: continuation + cold)")
+    p.add_argument("--nodes", type=str, default="20", help="mesh intervals per phase (>= 4)")
+    p.add_argument("--max-iter", type=str, default="1000", help="Ipopt iterations per stage (default 1000)")
+    p.add_argument("--stop-after", type=str, default="2",
+                   help="consecutive failed grid points that end a gait's grid (default 2)")
+    p.add_argument("--tol", type=float, default=0.0125, help="bisection of the maximum speed down to TOL m/s")
+    p.add_argument("--seed", action="append", default=[], metavar="GAIT=FILE",
+                   help="start GAIT's first point from this result file (e.g. A=results/gait_A_1.00.json)")
+    p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
+    p.add_argument("--trunk-roll-zero", action="store_true", help="trunk roll zero at the double support")
+    p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")
+    p.set_defaults(handler=run_sweep_cmd)
+
+    q = subparsers.add_parser("plot-sweep", help="draw Figs. 9 and 10 from a sweep CSV",
+                              description="Fig. 9 (cost against speed, maximum speeds marked) and Fig. 10 "
+                                          "(step length, step duration, toe angle against speed), PNG and PDF.")
+    q.add_argument("csv", help="sweep CSV (e.g. results/sweep/sweep.csv)")
+    q.add_argument("--out", default=None, help="directory of the figures (default: the CSV's)")
+    q.set_defaults(handler=run_plot_cmd)
+
+    r = subparsers.add_parser("report", help="write REPORT.md: the paper's claims against a sweep CSV",
+                              description="Each claim of the paper's Section V-C with the measured number "
+                                          "beside the paper's and whether it holds.")
+    r.add_argument("csv", nargs="?", default=None, help="sweep CSV (default results/sweep/sweep.csv)")
+    r.add_argument("--out", default=None, help="report file (default results/REPORT.md)")
+    r.set_defaults(handler=run_report_cmd)
+
+
+def _int(text, name, lo) -> int:
+    from gaitopt.errors import InputError
+
+    try:
+        n = int(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be an integer, got {text!r}") from None
+    if n < lo:
+        raise InputError(f"{name} must be >= {lo}, got {n}")
+    return n
+
+
+def config_from_args(args):
+    """Validate the command line (InputError, one line) and build the SweepConfig."""
+    import os
+
+    from gaitopt.errors import InputError
+    from gaitopt.provenance import repo_root
+    from gaitopt.sweep.plan import parse_speeds
+    from gaitopt.sweep.runner import SweepConfig
+    from gaitopt.sweep.tasks import GAIT_VARIANTS
+
+    gaits = list(dict.fromkeys(args.gaits))
+    bad = [g for g in gaits if g not in GAIT_VARIANTS]
+    if bad:
+        raise InputError(f"unknown gait(s) {', '.join(bad)} (available: {', '.join(GAIT_VARIANTS)})")
+    speeds = parse_speeds(args.speeds)
+    nodes = _int(args.nodes, "--nodes", 4)
+    starts = _int(args.starts, "--starts", 1)
+    workers = _int(args.workers, "--workers", 1) if args.workers is not None else (os.cpu_count() or 1)
+    if not (math.isfinite(args.tol) and args.tol > 0):
+        raise InputError(f"--tol must be > 0 m/s, got {args.tol!r}")
+    if not (math.isfinite(args.clearance) and args.clearance >= 0):
+        raise InputError(f"--clearance must be >= 0 m, got {args.clearance!r}")
+    w = args.max_step_width
+    if w is not None and not (math.isfinite(w) and w > 0):
+        raise InputError(f"--max-step-width must be > 0 m, got {w!r}")
+    robot = None
+    if args.robot:
+        robot = str(Path(args.robot).resolve())
+        if not Path(robot).is_file():
+            raise InputError(f"robot file not found: {args.robot}")
+    out = Path(args.out) if args.out else repo_root() / "results" / "sweep"
+    if not out.parent.is_dir():
+        raise InputError(f"output directory's parent does not exist: {out.parent}")
+    out.mkdir(exist_ok=True)
+    seeds = {}
+    for item in args.seed:
+        g, sep, f = str(item).partition("=")
+        if not sep or g not in gaits:
+            raise InputError(f"--seed must be GAIT=FILE with GAIT one of {', '.join(gaits)}, got {item!r}")
+        if not Path(f).is_file():
+            raise InputError(f"--seed file not found: {f}")
+        seeds[g] = str(Path(f).resolve())
+    options = {"clearance": args.clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
+    return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options,
+                       _int(args.max_iter, "--max-iter", 1), _int(args.stop_after, "--stop-after", 1), args.tol, seeds)
+
+
+def run_sweep_cmd(args: argparse.Namespace) -> int:
+    from gaitopt.sweep.runner import run_sweep
+
+    cfg = config_from_args(args)
+    run_sweep(cfg)
+    print(f"wrote {Path(cfg.out) / 'sweep.csv'}")
+    return 0
+
+
+def run_plot_cmd(args: argparse.Namespace) -> int:
+    from gaitopt.sweep.figures import plot_sweep
+
+    for p in plot_sweep(args.csv, args.out):
+        print(f"wrote {p}")
+    return 0
+
+
+def run_report_cmd(args: argparse.Namespace) -> int:
+    from gaitopt.provenance import repo_root
+    from gaitopt.sweep.report import write_report
+
+    csv = args.csv or repo_root() / "results" / "sweep" / "sweep.csv"
+    out = args.out or repo_root() / "results" / "REPORT.md"
+    print(f"wrote {write_report(csv, out)}")
+    return 0

@@ -1,0 +1,104 @@
+"""The order of a gait's points: continuation up the speed grid, then bisection of the maximum speed.
+
+A gait's plan is a generator. It yields :class:`Request` (the next speed, its kind, and the speed of the
+nearest verified optimum of the same gait to continue from) and is sent back the finished point's row.
+Its decisions depend on the rows only, so a rerun that feeds it the rows already in the CSV replays the
+same requests: the resumed sweep computes exactly the points an uninterrupted one would, from the same
+warm starts.
+
+* Grid: speeds ascending. Each point continues from the highest optimal grid speed below it (the
+  nearest solved one; the points above it are not solved yet). After the first optimum, ``stop_after``
+  consecutive failed grid points end the grid (the gait's maximum speed is below them); before the
+  first optimum every grid point is tried.
+* Bisection: between the last optimal grid speed v_ok and the first failed one above it v_bad, the
+  midpoint (rounded to 0.1 mm/s), continuing from the current lower end, until v_bad - v_ok <= tol.
+  The maximum feasible speed is the final v_ok (a lower bound; the point above it failed for every
+  start tried). If the grid ends on an optimum, the maximum is at least the grid's top.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from gaitopt.errors import InputError
+
+
+@dataclass(frozen=True)
+class Request:
+    speed: float  #: m/s
+    kind: str  #: "grid" | "bisection"
+    continue_from: float | None  #: speed of the same gait's optimum to warm-start from, or None
+
+
+def parse_speeds(text: str) -> list[float]:
+    """``"LO:HI:STEP"`` (HI included) or ``"v1,v2,..."`` -> sorted speeds in m/s, rounded to 0.1 mm/s."""
+    text = str(text).strip()
+    try:
+        if ":" in text:
+            lo, hi, step = (float(x) for x in text.split(":"))
+            if not step > 0:
+                raise InputError(f"--speeds step must be > 0, got {text!r}")
+            n = int(round((hi - lo) / step))
+            if n < 0 or lo + n * step > hi + 1e-9 * max(1.0, hi):
+                n = int((hi - lo) / step + 1e-9)
+            speeds = [round(lo + i * step, 4) for i in range(n + 1)]
+        else:
+            speeds = [round(float(x), 4) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"--speeds must be LO:HI:STEP or a comma-separated list of m/s, got {text!r}") from None
+    if not speeds or any(not (v > 0) for v in speeds):
+        raise InputError(f"--speeds must give speeds > 0 m/s, got {text!r}")
+    return sorted(set(speeds))
+
+
+def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125):
+    """The generator described in the module docstring; its return value (StopIteration.value) is
+    ``(v_max, v_fail)``: the maximum verified speed (None if none) and the lowest failed speed above it
+    (None if the grid ended on an optimum)."""
+    ok = lambda row: row is not None and row["status"] == "optimal"  # noqa: E731
+    solved, fails, v_ok, v_bad = [], 0, None, None
+    for v in sorted(speeds):
+        row = yield Request(v, "grid", max((s for s in solved if s < v), default=None))
+        if ok(row):
+            solved.append(v)
+            fails, v_ok, v_bad = 0, v, None
+        else:
+            if v_ok is not None and v_bad is None:
+                v_bad = v
+            fails += v_ok is not None
+            if v_ok is not None and fails >= stop_after:
+                break
+    if v_ok is None or v_bad is None:
+        return v_ok, v_bad
+    while v_bad - v_ok > tol + 1e-9:
+        mid = round((v_ok + v_bad) / 2, 4)
+        if mid in (v_ok, v_bad):
+            break
+        row = yield Request(mid, "bisection", v_ok)
+        if ok(row):
+            v_ok = mid
+        else:
+            v_bad = mid
+    return v_ok, v_bad
+
+
+def starts_for(gait: str, request: Request, k: int, cross_sources: list[str], seed: str | None = None) -> list:
+    """The first ``k`` starts of a point, in order of preference: continuation from the same gait's
+    nearest optimum, or if there is none and the gait has a ``seed`` result file, that file; the cold
+    pipeline; cross starts from the earlier gaits (in the sweep's gait order,
+    nearest first) optimal at this speed; cold first guesses with a step length of 0.6, 1.6, 0.4, 2.0
+    times the nominal one."""
+    from gaitopt.sweep.tasks import Start
+
+    cands = []
+    if request.continue_from is not None:
+        cands.append(Start("continuation", source_speed=request.continue_from))
+    elif seed:
+        cands.append(Start("seed", source_file=str(seed)))
+    cands.append(Start("cold"))
+    cands += [Start("cross", source_gait=g) for g in cross_sources]
+    cands += [Start("cold-step", step_factor=f) for f in (0.6, 1.6, 0.4, 2.0)]
+    return cands[:max(1, int(k))]
+
+
+__all__ = ["Request", "gait_plan", "parse_speeds", "starts_for"]

@@ -1,0 +1,265 @@
+"""Run a sweep: each gait's plan (:mod:`gaitopt.sweep.plan`) driven over an executor, points written as
+they finish (:mod:`gaitopt.sweep.store`).
+
+Parallelism. Continuation makes the points of one gait sequential (a point starts from its neighbour's
+optimum), so the parallel work is across gaits and across the K starts of a point: at any time the
+driver has in flight the starts of the current point of every gait whose inputs are ready. Gait i may
+take a cross start from gait j < i at the same speed (sweep gait order), so gait i's point waits for
+gait j's point at that speed (or for gait j's plan to end) when K asks for cross starts.
+
+Executors: ``workers`` local processes (``concurrent.futures.ProcessPoolExecutor``, spawn; 1 runs the
+starts in this process), or, with ``scheduler``, a Dask distributed cluster at that address (its
+``Client.get_executor``): the same picklable tasks, results back to the driver, which alone writes.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+from gaitopt.errors import InputError
+from gaitopt.sweep.plan import gait_plan, starts_for
+from gaitopt.sweep.store import SweepStore
+from gaitopt.sweep.tasks import GAIT_VARIANTS, StartTask, best, run_start
+
+
+@dataclass
+class SweepConfig:
+    gaits: list[str]
+    speeds: list[float]
+    out: str
+    nodes: int = 20
+    starts: int = 2
+    workers: int = 1
+    scheduler: str | None = None
+    robot: str | None = None
+    options: dict = field(default_factory=dict)
+    max_iter: int = 1000
+    stop_after: int = 2
+    tol: float = 0.0125
+    seeds: dict = field(default_factory=dict)  #: gait -> result file its first point starts from
+
+    def settings(self) -> dict:
+        """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun)."""
+        return {"nodes": self.nodes, "starts": self.starts, "robot": self.robot, "options": self.options,
+                "max_iter": self.max_iter, "stop_after": self.stop_after, "tol": self.tol,
+                "seeds": {g: str(p) for g, p in sorted(self.seeds.items())}}
+
+
+class _InlineExecutor(cf.Executor):
+    """Runs each task in this process when submitted (workers = 1)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        f = cf.Future()
+        try:
+            f.set_result(fn(*args, **kwargs))
+        except Exception as exc:  # an interrupt (BaseException) propagates at once
+            f.set_exception(exc)
+        return f
+
+
+def make_executor(workers: int, scheduler: str | None):
+    """(executor, closer) for the run."""
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise InputError("--scheduler needs Dask distributed: pip install 'gaitopt[distributed]'") from None
+        try:
+            client = Client(scheduler, timeout=10)
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"cannot connect to the Dask scheduler at {scheduler}: {exc}") from None
+        return client.get_executor(pure=False), client.close
+    if workers <= 1:
+        return _InlineExecutor(), lambda: None
+    import multiprocessing as mp
+
+    ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                                initializer=_ignore_sigint)
+    return ex, lambda: _stop_pool(ex)
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the driver (else CasADi would turn it into a failed solve, recorded)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(ex) -> None:
+    """Cancel the queued starts and end the workers now (a start in flight is lost, never recorded)."""
+    procs = list(getattr(ex, "_processes", {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+
+
+class Progress:
+    """One line per finished point: points done / planned, failed, ETA (from the mean point time and
+    the points left, an upper bound on the grid plus ~4 bisection steps per gait)."""
+
+    def __init__(self, planned: int, workers: int, stream=None):
+        self.planned, self.workers, self.stream = planned, max(1, workers), stream or sys.stderr
+        self.done = self.failed = self.skipped = 0
+        self.t0, self.work = time.perf_counter(), 0.0
+
+    def point(self, gait, speed, row, resumed: bool) -> None:
+        self.done += 1
+        self.failed += row["status"] != "optimal"
+        if resumed:
+            self.skipped += 1
+            return
+        self.work += float(row["wall_time_s"] or 0.0)
+        computed = self.done - self.skipped
+        elapsed = time.perf_counter() - self.t0
+        left = max(self.planned - self.done, 0)
+        eta = elapsed / computed * left if computed else math.nan
+        cost = f"J={float(row['cost']):.1f}" if row["cost"] else "J=-"
+        print(f"[{self.done:3d}/~{self.planned}] {gait:<12} {speed:6.4g} m/s {row['kind']:<9} {row['status']:<19} "
+              f"{cost:<10} ({row['start']}, {float(row['wall_time_s']):.1f} s) | failed {self.failed} | "
+              f"ETA {_hms(eta)}", file=self.stream, flush=True)
+
+
+def _hms(s: float) -> str:
+    if not math.isfinite(s):
+        return "?"
+    s = int(round(s))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+
+@dataclass
+class _Chain:
+    gait: str
+    plan: object
+    request: object = None
+    finished: bool = False
+    result: tuple = (None, None)  # (v_max, v_fail)
+    inflight: dict = field(default_factory=dict)  # start label -> outcome (None while running)
+    starts: list = field(default_factory=list)
+
+
+def run_sweep(cfg: SweepConfig, stream=None) -> dict:
+    """Run (or complete) the sweep ``cfg``; return {gait: {"v_max", "v_fail"}} and timings."""
+    unknown = [g for g in cfg.gaits if g not in GAIT_VARIANTS]
+    if unknown:
+        raise InputError(f"unknown sweep gait(s) {', '.join(unknown)} (available: {', '.join(GAIT_VARIANTS)})")
+    from gaitopt.problem.gait import GAITS
+
+    missing = [g for g in cfg.gaits if GAIT_VARIANTS[g][0] not in GAITS]
+    if missing:
+        raise InputError(f"gait(s) {', '.join(missing)} not implemented yet (available: {', '.join(GAITS)})")
+    store = SweepStore(cfg.out, cfg.settings())
+    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol)) for g in cfg.gaits]
+    progress = Progress(len(cfg.gaits) * (len(cfg.speeds) + 4), cfg.workers, stream)
+    t0 = time.perf_counter()
+    executor, close = make_executor(cfg.workers, cfg.scheduler)
+    futures: dict = {}  # future -> (chain, label)
+    try:
+        for c in chains:
+            _advance(c, None)
+        while True:
+            progressed = True
+            while progressed:  # feed rows already in the CSV, submit what is ready
+                progressed = False
+                for i, c in enumerate(chains):
+                    if c.finished or c.inflight:
+                        continue
+                    row = store.get(c.gait, c.request.speed)
+                    if row is not None:
+                        progress.point(c.gait, c.request.speed, row, resumed=True)
+                        _advance(c, row)
+                        progressed = True
+                        continue
+                    sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
+                    if sources is None:
+                        continue  # waits for an earlier gait at this speed
+                    c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
+                    for st in c.starts:
+                        task = _task(cfg, c, st, store)
+                        c.inflight[st.label] = None
+                        futures[executor.submit(run_start, task)] = (c, st.label)
+                    progressed = True
+            if all(c.finished for c in chains):
+                break
+            if not futures:
+                raise RuntimeError("sweep scheduler stalled (no task in flight, no chain ready)")
+            done, _ = cf.wait(list(futures), return_when=cf.FIRST_COMPLETED)
+            for f in done:
+                c, label = futures.pop(f)
+                try:
+                    c.inflight[label] = f.result()
+                except Exception as exc:  # a worker died: recorded as the start's error
+                    c.inflight[label] = {"start": label, "result": None, "error": f"{type(exc).__name__}: {exc}",
+                                         "wall_time_s": 0.0}
+                if all(v is not None for v in c.inflight.values()):
+                    outcomes = [c.inflight[s.label] for s in c.starts]
+                    kept = best(outcomes)
+                    req = c.request
+                    row = store.put(c.gait, req.speed, req.kind, cfg.nodes, kept, outcomes,
+                                    {"continue_from": req.continue_from})
+                    c.inflight = {}
+                    progress.point(c.gait, req.speed, row, resumed=False)
+                    _advance(c, row)
+    finally:
+        close()
+    wall = time.perf_counter() - t0
+    summary = {c.gait: {"v_max": c.result[0], "v_fail": c.result[1]} for c in chains}
+    computed = progress.done - progress.skipped
+    for g, s in summary.items():
+        top = "" if s["v_fail"] is not None else " (the grid's top: a lower bound)"
+        print(f"gait {g}: maximum verified speed {s['v_max']} m/s{top}; lowest failed above it: {s['v_fail']}",
+              file=progress.stream)
+    print(f"sweep: {computed} points computed ({progress.skipped} already done), {progress.failed} not optimal, "
+          f"wall {wall:.1f} s, {computed / wall if wall > 0 else 0:.3f} points/s, "
+          f"{progress.work:.1f} s of solves", file=progress.stream)
+    return {"gaits": summary, "wall_time_s": wall, "computed": computed, "skipped": progress.skipped,
+            "work_s": progress.work}
+
+
+def _advance(c: _Chain, row) -> None:
+    try:
+        c.request = c.plan.send(row) if row is not None else next(c.plan)
+    except StopIteration as stop:
+        c.finished, c.request = True, None
+        c.result = stop.value or (None, None)
+
+
+def _cross_sources(c: _Chain, earlier: list, store, k: int, seeded: bool = False):
+    """Earlier gaits optimal at this speed (nearest first); None while one may still solve it and K asks
+    for cross starts."""
+    needs = k > (c.request.continue_from is not None or seeded) + 1
+    if not needs:
+        return []
+    out = []
+    for e in reversed(earlier):
+        row = store.get(e.gait, c.request.speed)
+        if row is None:
+            if not e.finished:
+                return None
+            continue
+        if row["status"] == "optimal":
+            out.append(e.gait)
+    return out
+
+
+def _task(cfg: SweepConfig, c: _Chain, st, store) -> StartTask:
+    guess = None
+    if st.kind == "continuation":
+        guess = store.load_point(store.get(c.gait, st.source_speed))
+    elif st.kind == "cross":
+        guess = store.load_point(store.get(st.source_gait, c.request.speed))
+    elif st.kind == "seed":
+        from gaitopt.sweep.tasks import normalised
+        from gaitopt.solve.warm import read_result
+
+        guess = normalised(read_result(st.source_file)[0])
+    return StartTask(c.gait, c.request.speed, st, cfg.nodes, cfg.robot, dict(cfg.options), cfg.max_iter, guess)
+
+
+__all__ = ["SweepConfig", "run_sweep", "make_executor"]

@@ -1,0 +1,64 @@
+"""The order of a sweep's points (gaitopt.sweep.plan): grid, stop rule, bisection, starts; no solve."""
+
+import pytest
+
+from gaitopt.errors import InputError
+from gaitopt.sweep.plan import Request, gait_plan, parse_speeds, starts_for
+
+
+def replay(speeds, feasible, **kw):
+    """Drive a plan with rows that are optimal iff feasible(speed); return the requests and the result."""
+    plan, reqs = gait_plan(speeds, **kw), []
+    try:
+        req = next(plan)
+        while True:
+            reqs.append(req)
+            req = plan.send({"status": "optimal" if feasible(req.speed) else "not_converged"})
+    except StopIteration as stop:
+        return reqs, stop.value
+
+
+def test_parse_speeds_range_includes_the_top_and_rounds():
+    assert parse_speeds("0.2:2.4:0.1") == [round(0.2 + 0.1 * i, 4) for i in range(23)]
+    assert parse_speeds("0.4:1.6:0.4") == [0.4, 0.8, 1.2, 1.6]
+    assert parse_speeds("1.2, 0.4,0.8") == [0.4, 0.8, 1.2]
+
+
+@pytest.mark.parametrize("text", ["a:b:c", "0.2:1:0", "-1,2", "", "0.5:0.2:0.1"])
+def test_parse_speeds_rejects_bad_input(text):
+    with pytest.raises(InputError, match="--speeds"):
+        parse_speeds(text)
+
+
+def test_grid_continues_from_the_nearest_optimum_and_stops_after_two_failures():
+    speeds = [0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4]
+    reqs, (vmax, vfail) = replay(speeds, lambda v: v <= 0.65 and v != 0.4, tol=0.0125)
+    grid = [r for r in reqs if r.kind == "grid"]
+    assert [r.speed for r in grid] == [0.2, 0.4, 0.6, 0.8, 1.0]  # 0.8 and 1.0 fail: stop
+    assert [r.continue_from for r in grid] == [None, 0.2, 0.2, 0.6, 0.6]  # 0.4 failed: skipped as source
+    bis = [r for r in reqs if r.kind == "bisection"]
+    assert [r.speed for r in bis] == [0.7, 0.65, 0.675, 0.6625]
+    assert [r.continue_from for r in bis] == [0.6, 0.6, 0.65, 0.65]
+    assert vmax == 0.65 and vfail == 0.6625 and vfail - vmax <= 0.0125
+
+
+def test_failures_before_the_first_optimum_do_not_stop_the_grid():
+    reqs, (vmax, vfail) = replay([0.2, 0.4, 0.6, 0.8], lambda v: v >= 0.6)
+    assert [r.speed for r in reqs] == [0.2, 0.4, 0.6, 0.8]
+    assert reqs[-1].continue_from == 0.6 and vmax == 0.8 and vfail is None  # the grid's top: a lower bound
+
+
+def test_nothing_feasible():
+    reqs, result = replay([0.2, 0.4], lambda v: False)
+    assert [r.kind for r in reqs] == ["grid", "grid"] and result == (None, None)
+
+
+def test_starts_in_order_of_preference():
+    first = Request(0.2, "grid", None)
+    later = Request(0.4, "grid", 0.2)
+    labels = lambda starts: [s.label for s in starts]  # noqa: E731
+    assert labels(starts_for("A", first, 2, [])) == ["cold", "cold-step:0.6"]
+    assert labels(starts_for("A", first, 1, [], seed="/x/gait_A_1.00.json")) == ["seed:gait_A_1.00.json"]
+    assert labels(starts_for("A", later, 1, [])) == ["continuation:0.2"]
+    assert labels(starts_for("A", later, 2, [])) == ["continuation:0.2", "cold"]
+    assert labels(starts_for("B-impactless", later, 4, ["B", "A"])) == ["continuation:0.2", "cold", "cross:B", "cross:A"]

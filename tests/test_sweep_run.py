@@ -1,0 +1,97 @@
+"""A tiny sweep end to end (gait A, N = 6, one start per point, seeded from the committed 1 m/s
+result): the CLI with 2 local worker processes, the same tasks on a Dask LocalCluster, and a run
+killed with SIGKILL then resumed, all giving the same CSV (timings aside). The 3 m/s point is
+infeasible on this robot and must be recorded with Ipopt's status and the failed constraints."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gaitopt.sweep.store import VOLATILE, read_csv
+
+ROOT = Path(__file__).resolve().parent.parent
+SEED = ROOT / "results" / "gait_A_1.00.json"
+ARGS = ["--gaits", "A", "--speeds", "1.0,3.0", "--nodes", "6", "--starts", "1", "--max-iter", "100",
+        "--stop-after", "1", "--tol", "2.5", "--seed", f"A={SEED}"]
+
+
+def stable(path):
+    return [{k: v for k, v in r.items() if k not in VOLATILE} for r in read_csv(path)]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    from gaitopt.cli import main
+
+    out = tmp_path_factory.mktemp("local")
+    assert main(["sweep", *ARGS, "--workers", "2", "--out", str(out)]) == 0
+    return out
+
+
+def test_local_sweep_records_every_point(reference):
+    rows = read_csv(reference / "sweep.csv")
+    assert [(r["gait"], r["speed"], r["kind"]) for r in rows] == [("A", "1.0", "grid"), ("A", "3.0", "grid")]
+    ok, bad = rows
+    assert ok["status"] == "optimal" and ok["start"] == f"seed:{SEED.name}" and float(ok["max_violation"]) <= 1e-6
+    assert bad["status"] != "optimal" and bad["start"] == "continuation:1"
+    assert bad["return_status"] and bad["failed"]  # Ipopt's status and the violated constraints
+    for r in rows:
+        assert (reference / r["json"]).is_file()
+    # the kept JSON is a full result file, and the rerun of a finished sweep computes nothing
+    from gaitopt.solve.warm import load_result
+
+    assert load_result(reference / ok["json"]).speed == 1.0
+
+
+def test_a_finished_sweep_reruns_with_nothing_to_do(reference, capsys):
+    from gaitopt.cli import main
+
+    before = (reference / "sweep.csv").read_text()
+    assert main(["sweep", *ARGS, "--workers", "1", "--out", str(reference)]) == 0
+    assert "0 points computed (2 already done)" in capsys.readouterr().err
+    assert (reference / "sweep.csv").read_text() == before
+
+
+def test_dask_local_cluster_gives_the_same_csv(reference, tmp_path):
+    distributed = pytest.importorskip("distributed", reason="needs the distributed extra (dask[distributed])")
+    from gaitopt.cli import main
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert main(["sweep", *ARGS, "--scheduler", cluster.scheduler_address, "--out", str(tmp_path)]) == 0
+    assert stable(tmp_path / "sweep.csv") == stable(reference / "sweep.csv")
+
+
+def test_killed_sweep_resumes_to_the_same_csv(reference, tmp_path):
+    cmd = [sys.executable, "-m", "gaitopt", "sweep", *ARGS, "--workers", "1", "--out", str(tmp_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    csv = tmp_path / "sweep.csv"
+    try:
+        deadline = time.monotonic() + 120
+        while not csv.is_file() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)  # after the first point, during the second
+    finally:
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    assert len(read_csv(csv)) == 1  # the point in flight is lost, the finished one kept
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "1 points computed (1 already done)" in done.stderr
+    assert stable(csv) == stable(reference / "sweep.csv")
+
+
+def test_bad_input_is_one_line(tmp_path, capsys):
+    from gaitopt.cli import main
+
+    assert main(["sweep", "--gaits", "C", "--out", str(tmp_path)]) == 2
+    assert main(["sweep", "--speeds", "1:0:0.1", "--out", str(tmp_path)]) == 2
+    assert main(["sweep", "--seed", "A=/nonexistent.json", "--gaits", "A", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 3 and all(line.startswith("gaitopt: error: ") for line in err)
+    assert not (tmp_path / "sweep.csv").exists()

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from pathlib import Path
 
-from gaitopt import __version__
+from gaitopt import __version__, interrupt
 from gaitopt.errors import InputError, SolveError
+from gaitopt.interrupt import Interrupted
 from gaitopt.provenance import repo_root
 
 SUBCOMMANDS: list[str] = [
@@ -23,6 +25,20 @@ SUBCOMMANDS: list[str] = [
     "gaitopt.solve.cli:add_parser",
     "gaitopt.plot.cli:add_parser",
 ]
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with usage errors on one line, like every other error of the CLI:
+    ``gaitopt: error: <message naming the flag> (see `gaitopt solve --help`)``, exit status 2.
+
+    ``add_subparsers`` makes every subcommand's parser of this class too, so it holds for all of them.
+    """
+
+    def error(self, message: str):
+        """Print the one-line message and exit 2 (argparse's contract: never returns)."""
+        text = " ".join(str(message).split())
+        print(f"gaitopt: error: {text} (see `{self.prog} --help`)", file=sys.stderr)
+        raise SystemExit(2)
 
 
 def add_model_parser(subparsers) -> None:
@@ -46,8 +62,7 @@ def _run_model(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the top-level parser with every subcommand in :data:`SUBCOMMANDS`."""
-    parser = argparse.ArgumentParser(
-        prog="gaitopt", description="Energy-optimal walking gaits for a 3-D biped.")
+    parser = Parser(prog="gaitopt", description="Energy-optimal walking gaits for a 3-D biped.")
     parser.add_argument("--version", action="version", version=f"gaitopt {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for spec in SUBCOMMANDS:
@@ -63,14 +78,27 @@ def _error(exc: Exception) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; return the exit status (0 ok, 1 solve failure, 2 bad input)."""
-    args = build_parser().parse_args(argv)  # usage errors: SystemExit(2)
-    try:
-        status = args.handler(args)
-    except InputError as exc:
-        _error(exc)
-        return 2
-    except SolveError as exc:
-        _error(exc)
-        return 1
+    """Run the CLI; return the exit status: 0 done, 1 solve failure, 2 bad input (usage errors too:
+    SystemExit(2)), 130 / 143 interrupted by SIGINT / SIGTERM (128 + the signal's number; see
+    :mod:`gaitopt.interrupt`). Every error is one line on stderr."""
+    args = build_parser().parse_args(argv)
+    with interrupt.handle_signals():
+        try:
+            status = args.handler(args)
+            interrupt.check()  # a signal that CasADi swallowed during the last solve
+        except BaseException as exc:
+            interrupt.disarm()  # a second signal must not turn the message into a traceback
+            signum = interrupt.received()
+            if signum is None and isinstance(exc, KeyboardInterrupt):
+                signum = int(signal.SIGINT)
+            if signum is not None:  # whatever the exception: it follows the interrupt
+                print(f"gaitopt: {Interrupted(signum)}", file=sys.stderr)
+                return 128 + signum
+            if isinstance(exc, InputError):
+                _error(exc)
+                return 2
+            if isinstance(exc, SolveError):
+                _error(exc)
+                return 1
+            raise
     return 0 if status is None else int(status)

@@ -1,7 +1,9 @@
 """Exception types shared across gaitopt.
 
-The CLI maps them to exit codes: :class:`InputError` -> 2,
-:class:`SolveError` -> 1 (see :mod:`gaitopt.cli`).
+The CLI maps them to exit codes: :class:`InputError` -> 2 (so are argparse's usage errors),
+:class:`SolveError` -> 1 (see :mod:`gaitopt.cli`); an interrupt is
+:class:`gaitopt.interrupt.Interrupted` (a BaseException, not defined here) -> 128 + the signal's
+number: 130 for SIGINT, 143 for SIGTERM.
 """
 
 from __future__ import annotations

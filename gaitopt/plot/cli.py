@@ -36,13 +36,17 @@ def add_parser(subparsers) -> None:
 def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     """Load ``result_path``, draw every figure and write it to ``out_dir``; return the written paths.
 
-    All input is validated (result file, URDF, parameter file) before any file is written.
+    All input is validated (result file: every array's shape and finiteness; URDF; the output
+    directory, by creating a file in it) before anything is drawn, and the figures are written all or
+    none: each is rendered to a temporary file, and they are renamed together at the end (an error or
+    an interrupt before that leaves no new figure, and no temporary file).
     """
     import importlib
 
+    from gaitopt.io import commit_all, discard_all, prove_writable
     from gaitopt.plot.kinematics import load_plot_model
     from gaitopt.plot.result import load_result
-    from gaitopt.plot.save import save_figure
+    from gaitopt.plot.save import stage_figure
 
     res = load_result(result_path)
     model = load_plot_model(res.urdf)
@@ -51,16 +55,28 @@ def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> 
     out = Path(out_dir) if out_dir is not None else res.path.parent
     if out.exists() and not out.is_dir():
         raise InputError(f"output path is not a directory: {out}")
+    created = [d for d in (out, *out.parents) if not d.exists()]  # deepest first
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise InputError(f"cannot create output directory {out}: {e.strerror}") from None
 
-    written: list[Path] = []
-    for kind, (module, func) in FIGURES.items():
-        fig = getattr(importlib.import_module(module), func)(res, model)
-        written += save_figure(fig, out, f"{res.stem}_{kind}")
-    return written
+    # all or none: render every figure to temporary files, then rename them all together
+    staged = []
+    try:
+        prove_writable(out / f"{res.stem}_{next(iter(FIGURES))}.png")
+        for kind, (module, func) in FIGURES.items():
+            fig = getattr(importlib.import_module(module), func)(res, model)
+            staged += stage_figure(fig, out, f"{res.stem}_{kind}")
+    except BaseException:
+        discard_all(staged)
+        for d in created:  # the directories this call made, if still empty
+            try:
+                d.rmdir()
+            except OSError:
+                break
+        raise
+    return commit_all(staged)
 
 
 def _run_plot(args: argparse.Namespace) -> int:

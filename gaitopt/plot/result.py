@@ -18,6 +18,9 @@ from gaitopt.errors import InputError
 NQ = 15  #: chain coordinates (passive toe + 14 motorised joints)
 PHASES = ("flat", "toe")
 
+#: largest magnitude of a plotted value (larger ones are corrupt data: axis limits would overflow)
+MAX_ABS = 1e12
+
 #: trajectory key -> number of columns (None: a 1-D array)
 _TRAJECTORY = {"t": None, "phase": None, "q": NQ, "tau": NQ, "ground_wrench": 6, "zmp": 2}
 
@@ -101,6 +104,13 @@ def _array(value, name: str, cols: int | None, n: int | None, path: Path) -> np.
     if a.ndim != len(want) or (cols is not None and a.shape[1] != cols) or (n is not None and a.shape[0] != n):
         raise InputError(f"{path}: 'trajectory.{name}' has shape {a.shape}, expected "
                          f"({', '.join(str(w) for w in want)}{',' if len(want) == 1 else ''})")
+    bad = np.argwhere(~(np.abs(a) <= MAX_ABS))  # also NaN
+    if len(bad):
+        idx = ", ".join(str(int(i)) for i in bad[0])
+        v = float(a[tuple(bad[0])])
+        what = "not finite" if not math.isfinite(v) else f"beyond +-{MAX_ABS:g}"
+        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+        raise InputError(f"{path}: 'trajectory.{name}[{idx}]' is {v!r}: {what}{more}")
     return a
 
 

@@ -1,13 +1,12 @@
-"""Shared figure helpers: atomic PNG + PDF output and common decorations."""
+"""Shared figure helpers: atomic PNG + PDF output (staged, so that a set of figures is written all or
+none) and common decorations."""
 
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
-from gaitopt.errors import InputError
-from gaitopt.io import check_writable
+from gaitopt.io import StagedFile, commit_all, discard_all, stage
 
 FORMATS = ("png", "pdf")
 DPI = 150
@@ -21,31 +20,17 @@ def new_figure(width: float, height: float):
     return Figure(figsize=(width, height), layout="constrained")
 
 
+def stage_savefig(fig, path: str | os.PathLike, fmt: str) -> StagedFile:
+    """Render ``fig`` in format ``fmt`` to a temporary file beside ``path`` (see
+    :func:`gaitopt.io.stage`); nothing appears at ``path`` until the returned file is committed."""
+    # no creation date: the same result gives the same PDF bytes
+    meta = {"CreationDate": None} if fmt == "pdf" else {}
+    return stage(path, lambda f: fig.savefig(f, format=fmt, dpi=DPI, metadata=meta))
+
+
 def atomic_savefig(fig, path: str | os.PathLike, fmt: str) -> Path:
     """Save ``fig`` to ``path`` in format ``fmt``: temp file in the same directory, then os.replace."""
-    p = check_writable(path)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise InputError(f"cannot write to {p.parent}: {exc.strerror}") from exc
-    try:
-        with os.fdopen(fd, "wb") as f:
-            # no creation date: the same result gives the same PDF bytes
-            meta = {"CreationDate": None} if fmt == "pdf" else {}
-            fig.savefig(f, format=fmt, dpi=DPI, metadata=meta)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return p
+    return commit_all([stage_savefig(fig, path, fmt)])[0]
 
 
 def freeze_layout(fig) -> None:
@@ -61,10 +46,23 @@ def freeze_layout(fig) -> None:
             fig.set_layout_engine(None)
 
 
-def save_figure(fig, out_dir: Path, name: str) -> list[Path]:
-    """Write ``out_dir/name.png`` and ``out_dir/name.pdf``; return their paths."""
+def stage_figure(fig, out_dir: Path, name: str) -> list[StagedFile]:
+    """Render ``out_dir/name.png`` and ``out_dir/name.pdf`` to temporary files (commit them with
+    :func:`gaitopt.io.commit_all`); on an error nothing of this figure is left."""
     freeze_layout(fig)
-    return [atomic_savefig(fig, Path(out_dir) / f"{name}.{fmt}", fmt) for fmt in FORMATS]
+    staged: list[StagedFile] = []
+    try:
+        for fmt in FORMATS:
+            staged.append(stage_savefig(fig, Path(out_dir) / f"{name}.{fmt}", fmt))
+    except BaseException:
+        discard_all(staged)
+        raise
+    return staged
+
+
+def save_figure(fig, out_dir: Path, name: str) -> list[Path]:
+    """Write ``out_dir/name.png`` and ``out_dir/name.pdf`` (both or neither); return their paths."""
+    return commit_all(stage_figure(fig, out_dir, name))
 
 
 def mark_phases(ax, boundaries, label: bool = False) -> None:

@@ -114,31 +114,51 @@ _REQUIRED = {
     "pelvis": ("hip_spacing",),
     "segments": ("shank_length", "thigh_length", "trunk_length"),
 }
+#: closed physical ranges [lo, hi] of fractions (of a segment's length)
+_FRACTION = (0.0, 1.0)
+#: joint angle limits (rad): a revolute joint of this biped turns less than half a turn either way
+_ANGLE = (-math.pi, math.pi)
+
+
+def _key(k) -> str:
+    """A key as it may appear in a one-line message: itself if printable, else its repr."""
+    return k if isinstance(k, str) and k.isprintable() and k.strip() == k and k else repr(k)
+
+
 _POSITIVE = {"robot.height", "robot.total_mass", "robot.gravity", "robot.friction", "foot.length",
              "foot.width", "foot.ankle_height", "foot.ankle_to_heel", "pelvis.hip_spacing",
              "segments.shank_length", "segments.thigh_length", "segments.trunk_length"}
 
 
-def _param(raw, where: str, positive: bool = False, nonnegative: bool = False) -> Param:
+def _param(raw, where: str, positive: bool = False, nonnegative: bool = False,
+           within: tuple[float, float] | None = None) -> Param:
+    """One ``{value, unit, source}`` table; ``within``: the closed range [lo, hi] the value must lie in."""
     if raw is None:
         raise InputError(f"{where}: missing")
     if not isinstance(raw, dict) or "value" not in raw:
         raise InputError(f"{where}: expected a table {{value, unit, source}}")
     unknown = set(raw) - {"value", "unit", "source"}
     if unknown:
-        raise InputError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
+        raise InputError(f"{where}: unknown key(s) {', '.join(_key(k) for k in sorted(unknown))}")
     v = raw["value"]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(f"{where}.value: expected a finite number, got {v!r}")
+    try:
+        finite = not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+    except OverflowError:  # an integer beyond the float range
+        finite = False
+    if not finite:
+        shown = repr(v) if len(repr(v)) <= 40 else repr(v)[:37] + "..."
+        raise InputError(f"{where}.value: expected a finite number, got {shown}")
     if positive and v <= 0:
         raise InputError(f"{where}.value: must be > 0, got {v!r}")
     if nonnegative and v < 0:
         raise InputError(f"{where}.value: must be >= 0, got {v!r}")
-    if not raw.get("source"):
-        raise InputError(f"{where}.source: missing provenance")
+    if within is not None and not within[0] <= v <= within[1]:
+        raise InputError(f"{where}.value: must be in [{within[0]:.6g}, {within[1]:.6g}], got {v!r}")
+    if not isinstance(raw.get("source"), str) or not raw["source"].strip():
+        raise InputError(f"{where}.source: missing provenance (a non-empty string)")
     if "unit" not in raw or not isinstance(raw["unit"], str):
         raise InputError(f"{where}.unit: missing unit")
-    return Param(float(v), str(raw.get("unit", "")), str(raw["source"]))
+    return Param(float(v), raw["unit"], raw["source"])
 
 
 def _section(doc: dict, name: str) -> dict[str, Param]:
@@ -147,7 +167,7 @@ def _section(doc: dict, name: str) -> dict[str, Param]:
         raise InputError(f"{name}: missing section")
     unknown = set(raw) - set(_REQUIRED[name]) - ({"name"} if name == "robot" else set())
     if unknown:
-        raise InputError(f"{name}.{sorted(unknown)[0]}: unknown field")
+        raise InputError(f"{name}.{_key(sorted(unknown)[0])}: unknown field")
     return {k: _param(raw.get(k), f"{name}.{k}", positive=f"{name}.{k}" in _POSITIVE) for k in _REQUIRED[name]}
 
 
@@ -158,15 +178,17 @@ def _body(raw, name: str) -> BodyParams:
     allowed = {"mass", "com_fraction", "gyration_transverse", "gyration_longitudinal"}
     unknown = set(raw) - allowed
     if unknown:
-        raise InputError(f"{where}.{sorted(unknown)[0]}: unknown field")
+        raise InputError(f"{where}.{_key(sorted(unknown)[0])}: unknown field")
     com = None
-    if name != "foot":
-        com = _param(raw.get("com_fraction"), f"{where}.com_fraction", nonnegative=True)
+    if name != "foot":  # the centre of mass lies on the segment, between its joints
+        com = _param(raw.get("com_fraction"), f"{where}.com_fraction", within=_FRACTION)
+    # a radius of gyration about the centre of mass is at most the segment's length
     return BodyParams(
         mass=_param(raw.get("mass"), f"{where}.mass", positive=True),
-        gyration_transverse=_param(raw.get("gyration_transverse"), f"{where}.gyration_transverse", positive=True),
+        gyration_transverse=_param(raw.get("gyration_transverse"), f"{where}.gyration_transverse",
+                                   positive=True, within=_FRACTION),
         gyration_longitudinal=_param(raw.get("gyration_longitudinal"), f"{where}.gyration_longitudinal",
-                                     positive=True),
+                                     positive=True, within=_FRACTION),
         com_fraction=com,
     )
 
@@ -177,14 +199,14 @@ def _joint(raw, name: str) -> JointParams:
         raise InputError(f"{where}: missing joint")
     unknown = set(raw) - {"axis", "actuated", "lower", "upper", "velocity", "torque"}
     if unknown:
-        raise InputError(f"{where}.{sorted(unknown)[0]}: unknown field")
+        raise InputError(f"{where}.{_key(sorted(unknown)[0])}: unknown field")
     axis = raw.get("axis")
-    if axis not in AXES:
+    if not isinstance(axis, str) or axis not in AXES:
         raise InputError(f"{where}.axis: expected one of x, y, z, got {axis!r}")
     j = JointParams(
         axis=axis,
-        lower=_param(raw.get("lower"), f"{where}.lower"),
-        upper=_param(raw.get("upper"), f"{where}.upper"),
+        lower=_param(raw.get("lower"), f"{where}.lower", within=_ANGLE),
+        upper=_param(raw.get("upper"), f"{where}.upper", within=_ANGLE),
         velocity=_param(raw.get("velocity"), f"{where}.velocity", positive=True),
         torque=_param(raw.get("torque"), f"{where}.torque", nonnegative=True),
         actuated=raw.get("actuated", True),
@@ -205,33 +227,42 @@ def load_params(path: str | Path) -> RobotParams:
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        data = path.read_bytes()
     except OSError as e:
         raise InputError(f"cannot read robot parameter file {path}: {e.strerror or e}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"{path}: not a UTF-8 text file (byte 0x{data[e.start]:02x} at offset {e.start})") from None
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"{path}: invalid TOML: {e}") from None
     unknown = set(doc) - {"robot", "foot", "pelvis", "segments", "bodies", "joints"}
     if unknown:
-        raise InputError(f"{sorted(unknown)[0]}: unknown section in {path.name}")
+        raise InputError(f"{_key(sorted(unknown)[0])}: unknown section in {path.name}")
     sections = {name: _section(doc, name) for name in _REQUIRED}
     name = doc["robot"].get("name", path.stem)
-    if not isinstance(name, str):
-        raise InputError(f"robot.name: expected a string, got {name!r}")
+    if not isinstance(name, str) or not name.strip() or not name.isprintable() or set(name) & set("<>&\"'"):
+        raise InputError(f"robot.name: expected a printable name without < > & \" ' "
+                         f"(it names the URDF's robot), got {name!r}")
     for sec in ("bodies", "joints"):
         if not isinstance(doc.get(sec, {}), dict):
             raise InputError(f"{sec}: expected a table of {sec}")
     raw_bodies = doc.get("bodies", {})
     for b in raw_bodies:
         if b not in BODY_KINDS:
-            raise InputError(f"bodies.{b}: unknown body (expected {', '.join(BODY_KINDS)})")
+            raise InputError(f"bodies.{_key(b)}: unknown body (expected {', '.join(BODY_KINDS)})")
     bodies = {b: _body(raw_bodies.get(b), b) for b in BODY_KINDS}
     raw_joints = doc.get("joints", {})
     for j in raw_joints:
         if j not in JOINT_KINDS:
-            raise InputError(f"joints.{j}: unknown joint (expected {', '.join(JOINT_KINDS)})")
+            raise InputError(f"joints.{_key(j)}: unknown joint (expected {', '.join(JOINT_KINDS)})")
     joints = {j: _joint(raw_joints.get(j), j) for j in JOINT_KINDS}
+    foot = sections["foot"]
+    if foot["ankle_to_heel"].value >= foot["length"].value:
+        raise InputError(f"foot.ankle_to_heel: {foot['ankle_to_heel'].value} m must be below foot.length "
+                         f"{foot['length'].value} m (the ankle is above the sole)")
     params = RobotParams(name=name, path=path, bodies=bodies,
                          joints=joints, **sections)
     declared = params.robot["total_mass"].value

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from gaitopt.errors import SolveError
+from gaitopt.errors import InputError, SolveError
 
 CFLAGS = ("-O1", "-fPIC", "-shared")
 
@@ -34,6 +34,22 @@ def cache_dir() -> Path:
     return Path(base) / "gaitopt"
 
 
+def check_cache_dir(cache: Path | None = None) -> Path:
+    """The cache directory (default :func:`cache_dir`), created if missing; InputError (one line,
+    naming the directory and ``GAITOPT_CACHE``) if it is not a directory or cannot be created or written."""
+    cache = Path(cache) if cache is not None else cache_dir()
+    hint = " (set GAITOPT_CACHE to a directory)"
+    if cache.exists() and not cache.is_dir():
+        raise InputError(f"cache of compiled functions {cache} is not a directory{hint}")
+    try:
+        cache.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise InputError(f"cannot create the cache of compiled functions {cache}: {e.strerror or e}{hint}") from None
+    if not os.access(cache, os.W_OK | os.X_OK):
+        raise InputError(f"cache of compiled functions {cache} is not writable{hint}")
+    return cache
+
+
 def compiler() -> str:
     """The C compiler: ``$CC``, else ``gcc``."""
     return os.environ.get("CC", "gcc")
@@ -42,8 +58,9 @@ def compiler() -> str:
 def compile_functions(functions: list[ca.Function], cache: Path | None = None) -> list[ca.Function]:
     """The same Functions, evaluated by one compiled shared library (built once, then cached).
 
-    Raises SolveError (one line) if the compiler is missing or fails."""
-    cache = Path(cache) if cache is not None else cache_dir()
+    Raises SolveError (one line) if the compiler is missing or fails, InputError if the cache is not a
+    writable directory."""
+    cache = check_cache_dir(cache)
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("gaitopt_nodes.c")
         for f in functions:
@@ -62,7 +79,7 @@ def _build(source: bytes, cc: str, lib: Path) -> None:
     if shutil.which(cc) is None:
         raise SolveError(f"cannot compile the per-point functions: C compiler {cc!r} not found "
                          "(install gcc, set CC, or solve without --compile)")
-    lib.parent.mkdir(parents=True, exist_ok=True)
+    check_cache_dir(lib.parent)
     with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
         src, out = Path(tmp) / "nodes.c", Path(tmp) / "nodes.so"
         src.write_bytes(source)

@@ -1,0 +1,84 @@
+"""The features of a solved gait and the paper's gait A targets (issue 7), with a distance to them.
+
+Features of an :class:`~gaitopt.solve.pipeline.Outcome` (from its Pinocchio verification):
+J (N^2.m.s, verified cost), T (s, step duration), step length and width (m, swing toe at landing in the
+stance toe frame), twist (deg, swing foot yaw at landing), the vertical impulse share I_z / (m g T) (-),
+and the robot's hip spacing (m).
+
+Gait A targets at 1 m/s (paper, Section IV; issue 7): T_f 0.39 s and step 0.39 m, each within 15 %;
+twist 6.5 deg within 3 deg; impulse share <= 2 %; a narrow step, width <= hip spacing + 0.1 m; J within
+a factor 1.5 of 7090.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from gaitopt.solve.result import vertical_force_means
+
+PAPER_A = {"T": 0.39, "step": 0.39, "twist_deg": 6.5, "J": 7090.0}
+
+
+@dataclass(frozen=True)
+class GaitFeatures:
+    status: str
+    J: float
+    T: float
+    step: float
+    width: float
+    twist_deg: float
+    impulse_share: float
+    hip_spacing: float
+
+    @staticmethod
+    def of(outcome) -> "GaitFeatures":
+        rep, biped = outcome.report, outcome.problem.biped
+        import numpy as np
+
+        _, _, share = vertical_force_means(rep.t, np.asarray(rep.wrench)[:, 2], float(rep.impact["impulse"][2]),
+                                           biped.mass * biped.gravity)
+        return GaitFeatures(outcome.status, float(rep.cost), float(sum(outcome.trajectory.durations.values())),
+                            float(rep.step_length), float(abs(rep.step_width)), float(rep.twist_deg), float(share),
+                            float(biped.hip_spacing))
+
+    def row(self) -> dict:
+        return asdict(self)
+
+    def line(self) -> str:
+        return (f"{self.status:>19s} J {self.J:8.1f}  T {self.T:.3f} s  step {self.step:.3f} m  width "
+                f"{self.width:.3f} m  twist {self.twist_deg:+6.1f} deg  impulse {100 * self.impulse_share:5.1f} %")
+
+
+def gait_a_checks(f: GaitFeatures) -> dict[str, bool]:
+    """Each gait A target at 1 m/s: met or not."""
+    return {
+        "T": abs(f.T / PAPER_A["T"] - 1) <= 0.15,
+        "step": abs(f.step / PAPER_A["step"] - 1) <= 0.15,
+        "twist": abs(f.twist_deg - PAPER_A["twist_deg"]) <= 3.0,
+        "impulse": f.impulse_share <= 0.02,
+        "narrow": f.width <= f.hip_spacing + 0.1,
+        "J": 1 / 1.5 <= f.J / PAPER_A["J"] <= 1.5,
+    }
+
+
+def gait_a_distance(f: GaitFeatures, weights: dict | None = None) -> float:
+    """A scalar distance to the gait A targets, 0 when every target is met: the sum of squared excesses
+    beyond each band, each normalised by its band (T, step: 15 %; twist: 3 deg; impulse: 2 %; width:
+    0.1 m; J: log(1.5)). A failed solve is infinitely far."""
+    if f.status != "optimal":
+        return math.inf
+    w = {"T": 1.0, "step": 1.0, "twist": 1.0, "impulse": 1.0, "narrow": 1.0, "J": 1.0, **(weights or {})}
+
+    def over(x, band):
+        return max(abs(x) - band, 0.0) / band
+
+    terms = {
+        "T": over(f.T / PAPER_A["T"] - 1, 0.15),
+        "step": over(f.step / PAPER_A["step"] - 1, 0.15),
+        "twist": over(f.twist_deg - PAPER_A["twist_deg"], 3.0),
+        "impulse": max(f.impulse_share - 0.02, 0.0) / 0.02,
+        "narrow": max(f.width - f.hip_spacing - 0.1, 0.0) / 0.1,
+        "J": over(math.log(max(f.J, 1e-9) / PAPER_A["J"]), math.log(1.5)),
+    }
+    return float(sum(w[k] * v ** 2 for k, v in terms.items()))

@@ -1,0 +1,207 @@
+"""Identify the lost Table I: search robot parameters, within documented plausible ranges, whose gait A
+optimum at 1 m/s meets the paper's gait A targets (gaitopt/analysis/targets.py).
+
+    nice -n 10 python scripts/calibrate.py [--robot PATH] [--candidates 40] [--nodes 8] [--seed 0]
+                                           [--csv PATH] [--write PATH]
+
+Each candidate is a Latin-hypercube sample of the ranges below (the trunk mass compensates the leg
+masses, so the total stays 40.75 kg; mu, the stance ankle's torque limits and the toe range stay the
+paper's), solved from several starts, to beat local minima:
+
+1. ``default``: the pipeline's own first guess (IK of the double support, paper's splines, then dt);
+2. ``paper-step``: the same problem with the step fixed at the paper's 0.39 m (an event constraint),
+   then released: dt warm-started from that optimum;
+3. ``best``: dt warm-started from the best optimum found so far on another candidate (continuation).
+
+The candidate's optimum is its cheapest verified start (the problem is the paper's: minimise J); its
+distance to the targets (:func:`~gaitopt.analysis.targets.gait_a_distance`) ranks the candidates.
+Every start is printed (flushed) and, with ``--csv``, written as a tidy CSV (one row per start).
+``--write PATH``: if a candidate meets every gait A target and verifies, write it there as a parameter
+file (each changed value's source "calibrated: ...") with its URDF; nothing is written otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import math
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from gaitopt.analysis.targets import GaitFeatures, gait_a_checks, gait_a_distance
+from gaitopt.analysis.variants import variant_biped, with_fixed_total, write_variant
+from gaitopt.errors import GaitoptError, InputError
+from gaitopt.io import atomic_write_text
+from gaitopt.problem.gait import gait_a
+from gaitopt.robot.model import default_params_path
+from gaitopt.robot.params import load_params
+from gaitopt.solve.pipeline import solve_gait
+
+#: (parameter entry, low, high, source of the range). Symmetric ranges set lower = -r, upper = +r.
+RANGES = [
+    ("bodies.foot.mass", 0.59, 1.5, "Winter 0.0145 M = 0.59 kg (human) up to the reconstruction notes' "
+                                    "robot-like 1.0 kg plus a 6-axis force sensor and sole plate"),
+    ("bodies.shank.mass", 1.9, 3.5, "Winter 0.0465 M = 1.9 kg (human) up to robot shanks carrying the "
+                                    "ankle actuators (reconstruction notes: 2.5 kg)"),
+    ("bodies.thigh.mass", 4.0, 6.0, "Winter 0.100 M = 4.1 kg (human) up to robot thighs carrying the knee "
+                                    "actuator (reconstruction notes: 4.5 kg)"),
+    ("bodies.shank.com_fraction", 0.45, 0.70, "Winter 0.567 from the ankle; robots with the ankle "
+                                              "actuators near the knee put it higher"),
+    ("bodies.trunk.com_fraction", 0.15, 0.65, "Winter HAT 0.626; the paper: 'only its locomotor system is "
+                                              "realized', a pelvis-like trunk has its CoM near the hips"),
+    ("segments.shank_length", 0.28, 0.40, "Drillis-Contini 0.246 H for H = 1.15-1.60 m"),
+    ("segments.thigh_length", 0.28, 0.40, "Drillis-Contini 0.245 H for H = 1.15-1.60 m"),
+    ("pelvis.hip_spacing", 0.10, 0.22, "Drillis-Contini bitrochanteric 0.191 H (H 1.15-1.6 m) less the "
+                                       "joint offsets; humanoid pelvises 0.10-0.20 m"),
+    ("foot.length", 0.16, 0.24, "Drillis-Contini 0.152 H for H 1.05-1.6 m; robot soles 0.2-0.24 m"),
+    ("joints.hip_yaw.range", 0.03, 0.20, "twist at landing 6.5 deg (paper) = 0.11 rad over 4 yaw joints; "
+                                         "the file's +-0.10 rad"),
+    ("joints.knee.velocity", 2.5, 8.0, "assumed class range for humanoid knee actuators, 2.5-8 rad/s (human "
+                                       "knee speeds in walking reach about 7 rad/s); the sensitivity "
+                                       "analysis found it the one parameter that moves T"),
+    ("joints.hip_pitch.velocity", 2.5, 8.0, "same class range as the knee"),
+]
+SYMMETRIC = {"joints.hip_yaw.range": ("joints.hip_yaw.lower", "joints.hip_yaw.upper")}
+PAPER_STEP = 0.39  # m
+
+
+def changes_of(sample: dict[str, float]) -> dict[str, float]:
+    out = {}
+    for k, v in sample.items():
+        if k in SYMMETRIC:
+            lo, hi = SYMMETRIC[k]
+            out[lo], out[hi] = -v, v
+        else:
+            out[k] = v
+    return out
+
+
+def latin_hypercube(n: int, rng: np.random.Generator) -> np.ndarray:
+    """n points in [0, 1]^d, one per stratum of each coordinate."""
+    d = len(RANGES)
+    u = (rng.permuted(np.tile(np.arange(n), (d, 1)), axis=1).T + rng.uniform(size=(n, d))) / n
+    return u
+
+
+def fixed_step(problem, step: float):
+    problem.add_event_constraint("paper_step", lambda e: e.position("sw_toe")[0], lb=step, ub=step, scale=0.01,
+                                 doc=f"step length fixed at {step} m (a start, then released)")
+    return problem
+
+
+def solve_candidate(biped, speed, nodes, best):
+    """Every start of one candidate: list of (start name, GaitFeatures or None, Outcome or None, s)."""
+    starts = []
+
+    def run(name, fn):
+        t0 = time.perf_counter()
+        try:
+            o = fn()
+            starts.append((name, GaitFeatures.of(o), o, time.perf_counter() - t0))
+        except (GaitoptError, RuntimeError) as e:
+            print(f"    {name}: failed ({' '.join(str(e).split())[:100]})", flush=True)
+            starts.append((name, None, None, time.perf_counter() - t0))
+
+    run("default", lambda: solve_gait(gait_a(speed, biped=biped), nodes=nodes))
+    forced = []
+
+    def paper_step():
+        o = solve_gait(fixed_step(gait_a(speed, biped=biped), PAPER_STEP), nodes=nodes)
+        forced.append(o)
+        return solve_gait(gait_a(speed, biped=biped), nodes=nodes, guess=o)
+
+    run("paper-step", paper_step)
+    if best is not None:
+        run("best", lambda: solve_gait(gait_a(speed, biped=biped), nodes=nodes, guess=best))
+    return starts, (GaitFeatures.of(forced[0]) if forced else None)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robot", default=str(default_params_path()))
+    ap.add_argument("--speed", type=float, default=1.0)
+    ap.add_argument("--nodes", type=int, default=8)
+    ap.add_argument("--candidates", type=int, default=40)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--include-base", action="store_true", help="candidate 0 is the base file itself")
+    ap.add_argument("--csv", default=None)
+    ap.add_argument("--write", default=None, help="parameter file to write if a candidate meets the targets")
+    a = ap.parse_args(argv)
+    try:
+        return run(a)
+    except InputError as e:
+        print(f"calibrate: error: {e}", file=sys.stderr)
+        return 2
+
+
+def run(a) -> int:
+    base = a.robot
+    params = load_params(base)
+    rng = np.random.default_rng(a.seed)
+    U = latin_hypercube(a.candidates, rng)
+    samples = [{k: lo + u * (hi - lo) for (k, lo, hi, _), u in zip(RANGES, row)} for row in U]
+    if a.include_base:
+        samples.insert(0, {})
+    names = [k for k, *_ in RANGES]
+    rows, best, best_cand = [], None, None
+    print(f"calibrate: {len(samples)} candidates, gait A at {a.speed} m/s, N = {a.nodes}, seed {a.seed}")
+    with tempfile.TemporaryDirectory() as d:
+        for i, s in enumerate(samples):
+            try:
+                ch = with_fixed_total(params, changes_of(s))
+                biped = variant_biped(base, ch, d, tag=f"c{i}", fixed_total=False)
+            except InputError as e:
+                print(f"[{i}] skipped: {e}", flush=True)
+                continue
+            print(f"[{i}] " + ", ".join(f"{k.split('.', 1)[1]}={v:.3g}" for k, v in s.items()), flush=True)
+            starts, forced = solve_candidate(biped, a.speed, a.nodes, best.get("outcome") if best else None)
+            if forced is not None:
+                print(f"    forced step {PAPER_STEP}: {forced.line()}", flush=True)
+            ok = [(n, f, o) for n, f, o, _ in starts if f is not None and f.status == "optimal"]
+            for n, f, o, t in starts:
+                if f is not None:
+                    print(f"    {n:<10s} {f.line()}  dist {gait_a_distance(f):.3g}  ({t:.0f} s)", flush=True)
+                row = {"candidate": i, "start": n, **{k: s.get(k, math.nan) for k in names},
+                       **(f.row() if f is not None else {"status": "failed"}),
+                       "distance": gait_a_distance(f) if f is not None else math.inf,
+                       "forced_J": forced.J if forced is not None else math.nan}
+                rows.append(row)
+            if not ok:
+                continue
+            n, f, o = min(ok, key=lambda t: t[1].J)  # the candidate's optimum: its cheapest verified start
+            dist = gait_a_distance(f)
+            checks = gait_a_checks(f)
+            print(f"    optimum ({n}): dist {dist:.3g}; met: {', '.join(k for k, v in checks.items() if v) or '-'}",
+                  flush=True)
+            if best is None or dist < best["dist"]:
+                best = {"dist": dist, "features": f, "outcome": o, "sample": s, "changes": ch, "index": i}
+            if all(checks.values()) and best_cand is None:
+                best_cand = best
+    if best is not None:
+        print(f"\nclosest candidate [{best['index']}]: dist {best['dist']:.3g}: {best['features'].line()}")
+        print("  " + ", ".join(f"{k}={v:.4g}" for k, v in best["sample"].items()))
+    if a.csv and rows:
+        buf = io.StringIO()
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        w = csv.DictWriter(buf, keys)
+        w.writeheader()
+        w.writerows(rows)
+        atomic_write_text(a.csv, buf.getvalue())
+        print(f"wrote {a.csv}")
+    if a.write:
+        if best_cand is None:
+            print(f"no candidate meets every gait A target: {a.write} not written")
+            return 1
+        src = {k: f"calibrated: scripts/calibrate.py seed {a.seed} candidate {best_cand['index']}, N = {a.nodes}, "
+                  f"gait A targets at 1 m/s" for k in best_cand["changes"]}
+        write_variant(base, best_cand["changes"], a.write, source=src)
+        print(f"wrote {a.write} and its URDF")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""What drives the gait A optimum: dJ*/dp for every unknown robot parameter (envelope theorem), the
+active inequality constraints, and how T and the step move when re-solved at p +- 20 %.
+
+    nice -n 10 python scripts/sensitivity.py [--robot PATH] [--speed 1.0] [--nodes 10] [--resolve 6]
+                                             [--frac 0.2] [--csv PATH]
+
+One solve at the base robot; each dJ*/dp then costs two transcriptions (no solve, see
+gaitopt/analysis/sensitivity.py); the ``--resolve`` parameters with the largest relative sensitivity
+are re-solved at p (1 +- frac), warm-started from the base optimum (the same local minimum, followed).
+Prints tables; ``--csv`` also writes the sensitivities as a tidy CSV (one row per parameter).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import sys
+import tempfile
+import time
+
+from gaitopt.analysis.sensitivity import Parameter, active_inequalities, base_point, envelope_derivative
+from gaitopt.analysis.targets import GaitFeatures
+from gaitopt.analysis.variants import variant_biped
+from gaitopt.errors import InputError
+from gaitopt.io import atomic_write_text
+from gaitopt.problem.gait import gait_a
+from gaitopt.robot.model import default_params_path, load_biped
+from gaitopt.solve.pipeline import solve_gait
+
+P = Parameter.of
+#: The unknown parameters of the reconstruction (issue 7). Not here: total mass, mu, the stance ankle's
+#: torque limits and the toe range (the paper's); the trunk mass (it compensates the leg masses).
+PARAMETERS = (
+    [P(f"bodies.{b}.mass", "kg") for b in ("foot", "shank", "thigh")]
+    + [P(f"bodies.{b}.com_fraction") for b in ("shank", "thigh", "trunk")]
+    + [P(f"bodies.{b}.gyration_transverse") for b in ("foot", "shank", "thigh", "trunk")]
+    + [P(f"bodies.{b}.gyration_longitudinal") for b in ("foot", "shank", "thigh", "trunk")]
+    + [P(f"segments.{s}_length", "m") for s in ("shank", "thigh", "trunk")]
+    + [P(f"foot.{k}", "m") for k in ("length", "width", "ankle_height", "ankle_to_heel")]
+    + [P("pelvis.hip_spacing", "m")]
+    + [Parameter.symmetric_range(j) for j in ("hip_roll", "hip_yaw", "ankle_twist", "ankle_roll")]
+    + [P("joints.knee.lower", "rad"), P("joints.hip_pitch.lower", "rad"), P("joints.hip_pitch.upper", "rad"),
+       P("joints.ankle_pitch.lower", "rad"), P("joints.ankle_pitch.upper", "rad")]
+    + [P(f"joints.{j}.velocity", "rad/s") for j in ("ankle_twist", "ankle_roll", "ankle_pitch", "knee",
+                                                     "hip_pitch", "hip_roll", "hip_yaw")]
+    + [P(f"joints.{j}.torque", "N.m") for j in ("knee", "hip_pitch", "hip_roll", "hip_yaw")]
+)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robot", default=str(default_params_path()))
+    ap.add_argument("--speed", type=float, default=1.0)
+    ap.add_argument("--nodes", type=int, default=10)
+    ap.add_argument("--resolve", type=int, default=6, help="re-solve the K most sensitive parameters")
+    ap.add_argument("--frac", type=float, default=0.2)
+    ap.add_argument("--only", nargs="*", default=None, help="parameter names (default: all)")
+    ap.add_argument("--csv", default=None)
+    a = ap.parse_args(argv)
+    try:
+        return run(a)
+    except InputError as e:
+        print(f"sensitivity: error: {e}", file=sys.stderr)
+        return 2
+
+
+def run(a) -> int:
+    base = a.robot
+    biped = load_biped(base)
+
+    def make(b):
+        return gait_a(a.speed, biped=b)
+
+    t0 = time.perf_counter()
+    out = solve_gait(make(biped), nodes=a.nodes)
+    f0 = GaitFeatures.of(out)
+    print(f"base: {base}, gait A at {a.speed} m/s, N = {a.nodes} ({time.perf_counter() - t0:.1f} s)")
+    print(f"  {f0.line()}  J_NLP {out.final.result.cost:.2f}")
+    if out.status != "optimal":
+        print("base solve not optimal; sensitivities of a non-optimum are meaningless", file=sys.stderr)
+        return 1
+    pt = base_point(out, make, biped)
+    print(f"  Lagrangian at the optimum {pt.lagrangian:.4f} (J* {pt.cost:.4f}); stationarity residual "
+          f"{pt.stationarity:.1e} (scaled)")
+
+    print("\nactive inequality constraints (shadow price J_REF sum|lam|, points active):")
+    for label, price, n in active_inequalities(pt, biped)[:25]:
+        print(f"  {label:<40s} {price:10.3f}  {n}")
+    print("\nverification's tightest points (violation 'where'):")
+    for name, v in out.report.violations.items():
+        print(f"  {name:<20s} {v.value:9.2e}  at {v.where}")
+
+    chosen = [p for p in PARAMETERS if a.only is None or p.name in a.only]
+    rows = []
+    print(f"\n{'parameter':<36s} {'value':>9s} {'unit':<6s} {'dJ*/dp':>12s} {'(p/J) dJ/dp':>12s}")
+    for par in chosen:
+        p, d = envelope_derivative(pt, out, make, base, par)
+        rel = p / pt.cost * d
+        rows.append({"parameter": par.name, "value": p, "unit": par.unit, "dJdp": d, "relative": rel})
+        print(f"{par.name:<36s} {p:9.4g} {par.unit:<6s} {d:12.4g} {rel:12.4f}", flush=True)
+
+    top = sorted(rows, key=lambda r: -abs(r["relative"]))[:a.resolve]
+    if top:
+        print(f"\nre-solved at p (1 +- {a.frac:g}), warm-started from the base optimum:")
+        print(f"  base {'':<31s} {f0.line()}")
+    with tempfile.TemporaryDirectory() as d:
+        for r in top:
+            par = next(p for p in chosen if p.name == r["parameter"])
+            for sign in (-1.0, 1.0):
+                v = r["value"] * (1 + sign * a.frac) if r["value"] != 0 else sign * a.frac
+                try:
+                    b = variant_biped(base, par.changes(v), d, tag=f"r{len(rows)}")
+                except InputError as e:
+                    print(f"  {par.name} = {v:.4g}: {e}")
+                    continue
+                o = solve_gait(make(b), nodes=a.nodes, guess=out)
+                f = GaitFeatures.of(o)
+                print(f"  {par.name + ' = ' + format(v, '.4g'):<36s} {f.line()}", flush=True)
+                r[f"J_{'minus' if sign < 0 else 'plus'}"] = f.J
+                r[f"T_{'minus' if sign < 0 else 'plus'}"] = f.T
+                r[f"step_{'minus' if sign < 0 else 'plus'}"] = f.step
+    if a.csv:
+        keys = ["parameter", "value", "unit", "dJdp", "relative", "J_minus", "J_plus", "T_minus", "T_plus",
+                "step_minus", "step_plus"]
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, keys, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+        atomic_write_text(a.csv, buf.getvalue())
+        print(f"wrote {a.csv}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,78 @@
+"""Tests for gaitopt.analysis.sensitivity: the envelope theorem's dJ*/dp agrees with a central difference
+of re-solved optima (coarse mesh, one shared base solve)."""
+
+import numpy as np
+import pytest
+
+from gaitopt.analysis.sensitivity import (Parameter, active_inequalities, base_point, envelope_derivative,
+                                          lagrangian)
+from gaitopt.analysis.variants import variant_biped
+from gaitopt.problem.gait import gait_a
+from gaitopt.robot.model import default_params_path, load_biped
+from gaitopt.solve.pipeline import solve_gait
+
+NODES = 8
+BASE = default_params_path()
+
+
+def make(biped):
+    return gait_a(1.0, biped=biped)
+
+
+@pytest.fixture(scope="module")
+def solved():
+    biped = load_biped(BASE)
+    out = solve_gait(make(biped), nodes=NODES)
+    assert out.status == "optimal"
+    return biped, out, base_point(out, make, biped)
+
+
+def test_lagrangian_at_the_optimum_is_the_cost(solved):
+    _, out, pt = solved
+    # complementarity: the multiplier terms vanish at a KKT point (Ipopt tol 1e-8 on the scaled NLP)
+    assert pt.lagrangian == pytest.approx(out.final.result.cost, rel=1e-4)
+    assert pt.stationarity < 1e-4  # lam_x of variables away from their bounds
+
+
+@pytest.mark.parametrize("parameter", [
+    Parameter.of("bodies.thigh.mass", "kg"),        # enters the dynamics (the trunk compensates)
+    Parameter.symmetric_range("hip_yaw"),            # enters bounds only: variable bounds and a path term
+], ids=lambda p: p.name)
+def test_envelope_agrees_with_resolved_optima(solved, parameter, tmp_path):
+    biped, out, pt = solved
+    p, dJ = envelope_derivative(pt, out, make, BASE, parameter)
+    h = 0.01 * abs(p)
+    J = []
+    for sign in (1.0, -1.0):
+        b = variant_biped(BASE, parameter.changes(p + sign * h), tmp_path, tag=f"s{sign:+.0f}")
+        o = solve_gait(make(b), nodes=NODES, guess=out)
+        assert o.final.result.success
+        J.append(o.final.result.cost)
+    fd = (J[0] - J[1]) / (2 * h)
+    assert abs(dJ) > 1.0, "a parameter that matters"
+    # measured: relative error 2e-5 (thigh mass) and 8e-6 (hip yaw range) at h = 1 %
+    assert dJ == pytest.approx(fd, rel=2e-3)
+
+
+def test_inactive_limit_has_no_sensitivity(solved):
+    _, out, pt = solved
+    # hip yaw torques stay far below their 78 N.m limit
+    p, dJ = envelope_derivative(pt, out, make, BASE, Parameter.of("joints.hip_yaw.torque", "N.m"))
+    assert abs(p * dJ) < 1e-6 * pt.cost
+
+
+def test_same_robot_gives_the_same_lagrangian(solved):
+    from gaitopt.transcription.hermite_simpson import HermiteSimpson
+    from gaitopt.transcription.nlp import transcribe
+
+    biped, _, pt = solved
+    tp = transcribe(make(biped), HermiteSimpson(NODES))
+    assert lagrangian(tp, pt.x, pt.lam_g, pt.lam_x) == pytest.approx(pt.lagrangian, rel=1e-12)
+
+
+def test_active_inequalities_name_the_yaw_limits(solved):
+    biped, _, pt = solved
+    labels = [label for label, price, n in active_inequalities(pt, biped)]
+    assert any("hip_yaw" in s for s in labels) and any("ankle_twist" in s for s in labels)
+    assert not any("torque" in s for s in labels)  # no torque limit is active on this optimum
+    assert all(np.isfinite(price) and price > 0 for _, price, _ in active_inequalities(pt, biped))

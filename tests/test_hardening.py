@@ -78,6 +78,40 @@ def test_signal_mid_solve_stops_at_once_and_writes_nothing(tmp_path, sig, status
     assert list(tmp_path.iterdir()) == []  # no result, no temporary file
 
 
+SOLVE_IN_LIBRARY = """
+import sys
+from gaitopt.interrupt import Interrupted, handle_signals
+from gaitopt.problem import gait_a
+from gaitopt.solve.pipeline import solve_gait
+
+with handle_signals():  # as gaitopt.cli.main does for every subcommand (gaitopt sweep too)
+    try:
+        solve_gait(gait_a(1.0), nodes=4, ipopt_options={"ipopt.print_level": 5})  # no progress callback
+    except Interrupted as e:
+        print("raised", e.exit_status, flush=True)
+        sys.exit(e.exit_status)
+print("not interrupted", flush=True)
+"""
+
+
+def test_signal_mid_solve_raises_from_solve_gait_itself(tmp_path):
+    """Every caller of solve_gait (a sweep, a script) is stopped, not only ``gaitopt solve``."""
+    p = subprocess.Popen([sys.executable, "-c", SOLVE_IN_LIBRARY], cwd=tmp_path,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in p.stdout:
+            if ITERATION.match(line):
+                break
+        else:
+            pytest.fail("the solve ended before Ipopt's 10th iteration")
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=120)
+    finally:
+        p.kill()
+        p.wait()
+    assert p.returncode == 130 and out.strip().splitlines()[-1] == "raised 130", (out[-300:], err[-500:])
+
+
 INTERRUPT_PLOT = """
 import os, signal, sys
 from gaitopt import cli

@@ -5,7 +5,6 @@ contract: a one-line error, the documented exit status, and no file (nor tempora
 The property-based test of the parameter loader is tests/test_params_property.py.
 """
 
-import json
 import os
 import re
 import signal
@@ -18,11 +17,8 @@ import pytest
 
 from gaitopt import cli, io
 from gaitopt.errors import InputError
-from gaitopt.provenance import repo_root
 
-from test_plot_figures import KINDS, synthetic_result, write_result
-
-ROOT = repo_root()
+from test_plot_figures import synthetic_result, write_result
 
 
 @pytest.fixture
@@ -205,6 +201,15 @@ def test_plot_into_new_directory_removes_it_on_failure(tmp_path, capsys, limits,
     _failing_figures(monkeypatch, "angles")
     assert cli.main(["plot", str(path), "--out", str(tmp_path / "a" / "b")]) == 2
     _one_line_error(capsys)
+    assert _tree(tmp_path) == ["r.json"]
+
+
+def test_plot_out_empty_is_bad_input(tmp_path, capsys, limits, monkeypatch):
+    """Like ``solve --out ""``: before, the figures went to the current directory."""
+    path = write_result(tmp_path / "r.json", synthetic_result(limits, n=9))
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["plot", str(path), "--out", ""]) == 2
+    assert "empty" in _one_line_error(capsys)
     assert _tree(tmp_path) == ["r.json"]
 
 

@@ -12,10 +12,11 @@ import datetime
 import json
 import math
 import re
+import tomllib
 
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
+pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
@@ -24,10 +25,7 @@ from gaitopt.robot.model import default_params_path  # noqa: E402
 from gaitopt.robot.params import load_params  # noqa: E402
 
 TEXT = default_params_path().read_bytes()
-with open(default_params_path(), "rb") as _f:
-    import tomllib
-
-    DOC = tomllib.load(_f)
+DOC = tomllib.loads(TEXT.decode("utf-8"))
 
 SETTINGS = settings(max_examples=150, derandomize=True, database=None, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])

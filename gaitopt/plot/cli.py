@@ -52,6 +52,8 @@ def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> 
     model = load_plot_model(res.urdf)
     if res.joint_names is not None and tuple(res.joint_names) != model.joint_names:
         raise InputError(f"{res.path}: model.joint_names do not match the joints of {model.urdf}")
+    if out_dir is not None and not str(out_dir).strip():  # Path("") would be the current directory
+        raise InputError(f"output directory is empty: {str(out_dir)!r}")
     out = Path(out_dir) if out_dir is not None else res.path.parent
     if out.exists() and not out.is_dir():
         raise InputError(f"output path is not a directory: {out}")

@@ -62,3 +62,10 @@ def test_starts_in_order_of_preference():
     assert labels(starts_for("A", later, 1, [])) == ["continuation:0.2"]
     assert labels(starts_for("A", later, 2, [])) == ["continuation:0.2", "cold"]
     assert labels(starts_for("B-impactless", later, 4, ["B", "A"])) == ["continuation:0.2", "cold", "cross:B", "cross:A"]
+
+
+def test_a_plan_started_mid_grid_goes_up_bisects_then_comes_down():
+    reqs, (vmax, vfail) = replay([0.2, 0.4, 0.6, 0.8, 1.0], lambda v: v <= 0.7, start=0.6, stop_after=1, tol=0.1)
+    assert [(r.speed, r.kind, r.continue_from) for r in reqs] == [
+        (0.6, "grid", None), (0.8, "grid", 0.6), (0.7, "bisection", 0.6), (0.4, "grid", 0.6), (0.2, "grid", 0.4)]
+    assert (vmax, vfail) == (0.7, 0.8)

@@ -35,7 +35,8 @@ def add_parser(subparsers) -> None:
                    help="consecutive failed grid points that end a gait's grid (default 2)")
     p.add_argument("--tol", type=float, default=0.0125, help="bisection of the maximum speed down to TOL m/s")
     p.add_argument("--seed", action="append", default=[], metavar="GAIT=FILE",
-                   help="start GAIT's first point from this result file (e.g. A=results/gait_A_1.00.json)")
+                   help="start GAIT's sweep at this result's speed, warm-started from it, and continue up then "
+                        "down from there (e.g. A=results/gait_A_1.00.json; repeatable)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true", help="trunk roll zero at the double support")
     p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")

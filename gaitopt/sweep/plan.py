@@ -6,10 +6,11 @@ Its decisions depend on the rows only, so a rerun that feeds it the rows already
 same requests: the resumed sweep computes exactly the points an uninterrupted one would, from the same
 warm starts.
 
-* Grid: speeds ascending. Each point continues from the highest optimal grid speed below it (the
-  nearest solved one; the points above it are not solved yet). After the first optimum, ``stop_after``
-  consecutive failed grid points end the grid (the gait's maximum speed is below them); before the
-  first optimum every grid point is tried.
+* Grid: speeds ascending from ``start`` (default the lowest; with a seed result file, the seed's
+  speed), then descending from the first speed below ``start``. Each point continues from the nearest
+  optimum solved before it. On the way up, after the first optimum, ``stop_after`` consecutive failed
+  grid points end the ascent (the gait's maximum speed is below them); before the first optimum
+  every grid point is tried, and so is every point on the way down.
 * Bisection: between the last optimal grid speed v_ok and the first failed one above it v_bad, the
   midpoint (rounded to 0.1 mm/s), continuing from the current lower end, until v_bad - v_ok <= tol.
   The maximum feasible speed is the final v_ok (a lower bound; the point above it failed for every
@@ -51,14 +52,23 @@ def parse_speeds(text: str) -> list[float]:
     return sorted(set(speeds))
 
 
-def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125):
+def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, start: float | None = None):
     """The generator described in the module docstring; its return value (StopIteration.value) is
     ``(v_max, v_fail)``: the maximum verified speed (None if none) and the lowest failed speed above it
-    (None if the grid ended on an optimum)."""
+    (None if the grid ended on an optimum). ``start`` (m/s, default the lowest speed): the grid is
+    walked upwards from the first grid speed >= start, then (after the bisection) downwards from the
+    last one below it, each point continuing from the nearest optimum solved before it."""
     ok = lambda row: row is not None and row["status"] == "optimal"  # noqa: E731
+    grid = sorted(speeds)
+    start = grid[0] if start is None else min(float(start), grid[-1])
+    up, down = [v for v in grid if v >= start - 1e-9], [v for v in reversed(grid) if v < start - 1e-9]
     solved, fails, v_ok, v_bad = [], 0, None, None
-    for v in sorted(speeds):
-        row = yield Request(v, "grid", max((s for s in solved if s < v), default=None))
+
+    def nearest(v):
+        return min(solved, key=lambda s: (abs(s - v), s), default=None)
+
+    for v in up:
+        row = yield Request(v, "grid", nearest(v))
         if ok(row):
             solved.append(v)
             fails, v_ok, v_bad = 0, v, None
@@ -68,17 +78,22 @@ def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125):
             fails += v_ok is not None
             if v_ok is not None and fails >= stop_after:
                 break
-    if v_ok is None or v_bad is None:
-        return v_ok, v_bad
-    while v_bad - v_ok > tol + 1e-9:
-        mid = round((v_ok + v_bad) / 2, 4)
-        if mid in (v_ok, v_bad):
-            break
-        row = yield Request(mid, "bisection", v_ok)
+    if v_ok is not None and v_bad is not None:
+        while v_bad - v_ok > tol + 1e-9:
+            mid = round((v_ok + v_bad) / 2, 4)
+            if mid in (v_ok, v_bad):
+                break
+            row = yield Request(mid, "bisection", v_ok)
+            if ok(row):
+                solved.append(mid)
+                v_ok = mid
+            else:
+                v_bad = mid
+    for v in down:
+        row = yield Request(v, "grid", nearest(v))
         if ok(row):
-            v_ok = mid
-        else:
-            v_bad = mid
+            solved.append(v)
+            v_ok = v if v_ok is None else v_ok
     return v_ok, v_bad
 
 

@@ -155,7 +155,8 @@ def run_sweep(cfg: SweepConfig, stream=None) -> dict:
     if missing:
         raise InputError(f"gait(s) {', '.join(missing)} not implemented yet (available: {', '.join(GAITS)})")
     store = SweepStore(cfg.out, cfg.settings())
-    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol)) for g in cfg.gaits]
+    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol, _seed_speed(cfg.seeds.get(g))))
+              for g in cfg.gaits]
     progress = Progress(len(cfg.gaits) * (len(cfg.speeds) + 4), cfg.workers, stream)
     t0 = time.perf_counter()
     executor, close = make_executor(cfg.workers, cfg.scheduler)
@@ -220,6 +221,18 @@ def run_sweep(cfg: SweepConfig, stream=None) -> dict:
           f"{progress.work:.1f} s of solves", file=progress.stream)
     return {"gaits": summary, "wall_time_s": wall, "computed": computed, "skipped": progress.skipped,
             "work_s": progress.work}
+
+
+def _seed_speed(path) -> float | None:
+    """A seeded gait's grid starts at its seed's speed (continuation outwards from it)."""
+    if not path:
+        return None
+    from gaitopt.solve.warm import read_result
+
+    try:
+        return float(read_result(path)[0]["speed"])
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"seed {path} has no speed") from None
 
 
 def _advance(c: _Chain, row) -> None:

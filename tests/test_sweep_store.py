@@ -122,3 +122,11 @@ def test_plot_sweep_writes_png_and_pdf(tmp_path):
             assert (tmp_path / f"{name}.{ext}").stat().st_size > 1000
     assert main(["report", str(path), "--out", str(tmp_path / "REPORT.md")]) == 0
     assert "holds" in (tmp_path / "REPORT.md").read_text()
+
+
+def test_a_rerun_may_add_a_seeded_gait_but_not_change_a_seed(tmp_path):
+    SweepStore(tmp_path, {"nodes": 8, "seeds": {"A": "/a.json"}})
+    SweepStore(tmp_path, {"nodes": 8, "seeds": {"B": "/b.json"}})
+    assert json.loads((tmp_path / "sweep.json").read_text())["seeds"] == {"A": "/a.json", "B": "/b.json"}
+    with pytest.raises(InputError, match="seed of A"):
+        SweepStore(tmp_path, {"nodes": 8, "seeds": {"A": "/other.json"}})

@@ -3,7 +3,8 @@
 Layout of a sweep directory ``OUT``::
 
     OUT/sweep.csv            one row per point, sorted by (gait, speed), columns COLUMNS
-    OUT/sweep.json           the settings of the sweep (nodes, starts, robot, options, ...)
+    OUT/sweep.json           the settings of the sweep (nodes, starts, robot, options, seeds, ...):
+                             a rerun must have the same, except that it may add gaits with seeds
     OUT/points/<gait>_<speed>.json   the kept start's result (``gaitopt solve``'s format) + "sweep"
 
 A point is written when it finishes: its JSON first, then the whole CSV, each atomically (temp file +
@@ -112,15 +113,21 @@ class SweepStore:
             raise InputError(f"sweep output directory does not exist: {self.out}")
         manifest = self.out / "sweep.json"
         if settings is not None:
+            merged = dict(settings)
             if manifest.is_file():
                 old = json.loads(manifest.read_text(encoding="utf-8"))
-                diff = sorted(k for k in set(old) | set(settings) if old.get(k) != settings.get(k))
+                diff = sorted(k for k in set(old) | set(settings)
+                              if k != "seeds" and old.get(k) != settings.get(k))
+                seeds_old, seeds_new = old.get("seeds", {}), settings.get("seeds", {})
+                diff += [f"seed of {g}" for g in sorted(set(seeds_old) & set(seeds_new))
+                         if seeds_old[g] != seeds_new[g]]
                 if diff:
                     raise InputError(f"{self.out} holds a sweep with other settings ({', '.join(diff)}: "
                                      f"{[old.get(k) for k in diff]} there, {[settings.get(k) for k in diff]} "
                                      "asked); use another --out")
-            else:
-                atomic_write_json(manifest, settings)
+                merged["seeds"] = {**seeds_old, **seeds_new}  # a rerun may add gaits with their seeds
+            if not manifest.is_file() or merged != old:
+                atomic_write_json(manifest, merged)
         (self.out / "points").mkdir(exist_ok=True)
         if self.csv.is_file():
             for r in read_csv(self.csv):

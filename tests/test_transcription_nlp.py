@@ -5,16 +5,17 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from gaitopt.problem import gait_a
+from gaitopt.problem import gait_a, gait_b
 from gaitopt.transcription.hermite_simpson import HermiteSimpson
 from gaitopt.transcription.layout import Layout
 from gaitopt.transcription.nlp import J_REF, transcribe
 from gaitopt.transcription.spline import PaperSpline
 
 
+@pytest.mark.parametrize("gait", [gait_a, gait_b], ids=["A", "B"])
 @pytest.mark.parametrize("method", [HermiteSimpson(4), PaperSpline(4)], ids=["dt", "spline"])
-def test_structured_derivatives_equal_automatic(method):
-    prob = gait_a(1.0, trunk_roll_zero=True)
+def test_structured_derivatives_equal_automatic(method, gait):
+    prob = gait(1.0, trunk_roll_zero=True)
     tp = transcribe(prob, method)
     H = tp.solver.get_function("nlp_hess_l")
     Jg = tp.solver.get_function("nlp_jac_g")
@@ -26,7 +27,8 @@ def test_structured_derivatives_equal_automatic(method):
     Ja = ca.Function("Ja", [x], [ca.jacobian(g, x)])
     rng = np.random.default_rng(7)
     x0 = 0.3 * rng.normal(size=tp.layout.size)
-    x0[tp.layout.blocks["flat.T"].offset] = 4.0  # T = 0.4 s (scale 0.1)
+    for ph in prob.phases:
+        x0[tp.layout.blocks[f"{ph.name}.T"].offset] = 2.0  # T = 0.2 s per phase (scale 0.1)
     l0 = rng.normal(size=len(tp.lbg))
     h1, h2 = np.array(H(x0, [], 1.3, l0)), np.array(Ha(x0, 1.3, l0))
     j1, j2 = np.array(Jg(x0, [])[1]), np.array(Ja(x0))

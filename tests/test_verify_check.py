@@ -271,7 +271,7 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
     for reg in (prob.path, prob.events):
         for term in list(reg):
             if term.name != "impact":
-                reg.add(replace(term, name=term.name + "_cas"))
+                reg.add(replace(term, name=term.name + "_cas", check=None))
     b = problem.biped
     qm = _double_support(guess)
     w = np.zeros(15)
@@ -295,5 +295,5 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
         if v.value > 1e-3 and name in prob.path:  # the same (first) worst sample
             assert vc.where.split(",")[0] == v.where.split(",")[0], (name, v, vc)
         checked += 1
-    assert checked == 13
+    assert checked == 15  # every library term of gait B but the impact (toe_angle, final_toe_angle included)
     assert sum(v.value > 1e-3 for v in r.violations.values()) >= 10  # a demanding case

@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from gaitopt.errors import InputError
 from gaitopt.problem import library as lib
 from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint, Registry
@@ -25,19 +27,28 @@ from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint, Reg
 
 @dataclass(frozen=True)
 class Phase:
-    """A subphase of single support.
+    """A subphase of single support, named by its contact mode (terms select phases by that name).
 
     name: "flat" (stance foot flat, q0 = 0, fully actuated) or "toe" (rotation about the stance toe,
     q0 free and passive). duration bounds in s.
     """
 
     name: str
-    toe_free: bool
     duration_bounds: tuple[float, float] = (0.1, 1.5)
 
+    def __post_init__(self):
+        if self.name not in CONTACT_MODES:
+            raise ValueError(f"unknown contact mode {self.name!r} (expected one of {CONTACT_MODES})")
 
-FLAT = Phase("flat", toe_free=False)
-TOE = Phase("toe", toe_free=True)
+    @property
+    def toe_free(self) -> bool:
+        """The toe coordinate q0 is a (passive) degree of freedom in this phase."""
+        return self.name == "toe"
+
+
+CONTACT_MODES = ("flat", "toe")
+FLAT = Phase("flat")
+TOE = Phase("toe", duration_bounds=(0.05, 1.0))
 
 
 @dataclass
@@ -74,6 +85,13 @@ class GaitProblem:
     def phase_names(self) -> tuple[str, ...]:
         return tuple(p.name for p in self.phases)
 
+    def step_fraction(self, phase_index: int, s):
+        """The step's normalised time sigma in [0, 1] at phase time s in [0, 1] of phase ``phase_index``:
+        (index + s) / number of phases, each phase an equal share whatever its duration. The swing
+        clearance profile is a function of it; the NLP and the verification both use this definition
+        (a function of the durations would couple every point to them)."""
+        return (phase_index + np.asarray(s, dtype=float)) / len(self.phases)
+
 
 def _check_speed(speed) -> float:
     try:
@@ -86,25 +104,52 @@ def _check_speed(speed) -> float:
 
 
 def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_roll_zero=False,
-                        max_step_width=None) -> GaitProblem:
+                        max_step_width=None, impactless=False, toe_angle_range=None) -> GaitProblem:
     """The common structure of gaits A and B: the paper's constraints on every phase, then the impact,
     the rear foot's takeoff and periodicity. Options: swing ``clearance`` at mid-step (m), the trunk's
-    roll zero at the double support, an upper bound on the step width (m)."""
+    roll zero at the double support, an upper bound on the step width (m), ``impactless`` (the swing
+    foot lands at rest, so that no impulse occurs), and for a gait with a toe phase the final toe angle's
+    range ``toe_angle_range`` (deg, default the paper's (5, 45)).
+
+    The rear foot's takeoff is checked at its sole points still on the ground before the impact: all
+    four corners after a flat phase, the two toe corners after a toe phase. An impactless landing
+    leaves every velocity unchanged (the rear foot's contact points are at rest, as before the
+    landing), so ``rear_takeoff`` is then dropped: it would be an identity (0 >= 0) and make the active
+    constraints linearly dependent; so would ``landing_approach`` (the corners' vertical velocity is
+    then zero), which is dropped too."""
     if not (math.isfinite(clearance) and clearance >= 0):
         raise InputError(f"clearance must be >= 0 m, got {clearance!r}")
     if max_step_width is not None and not (math.isfinite(max_step_width) and max_step_width > 0):
         raise InputError(f"max step width must be > 0 m, got {max_step_width!r}")
-    prob = GaitProblem(name, biped, dyn, _check_speed(speed), tuple(phases),
+    phases = tuple(phases)
+    toe = any(p.toe_free for p in phases)
+    if toe_angle_range is None:
+        toe_angle_range = DEFAULT_TOE_ANGLE_RANGE if toe else None
+    elif not toe:
+        raise InputError(f"a final toe angle range applies only to a gait with a toe phase (gait {name})")
+    if toe_angle_range is not None:
+        lo, hi = _check_toe_range(toe_angle_range, biped)
+    prob = GaitProblem(name, biped, dyn, _check_speed(speed), phases,
                        options={"clearance": clearance, "trunk_roll_zero": trunk_roll_zero,
-                                "max_step_width": max_step_width})
+                                "max_step_width": max_step_width, "impactless": bool(impactless),
+                                "toe_angle_range": None if toe_angle_range is None else [lo, hi]})
     for term in (lib.torque_limits(biped), lib.joint_angle_limits(biped), lib.joint_velocity_limits(biped),
                  lib.flat_foot_contact(biped), lib.toe_line_contact(biped), lib.passive_toe(biped),
-                 lib.swing_clearance(biped, clearance)):
+                 lib.toe_angle_limits(biped), lib.swing_clearance(biped, clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
-    for term in (lib.landing_flat(), lib.landing_approach(), lib.step_speed(), lib.impact_equations(biped), lib.impulse_validity(biped),
-                 lib.rear_foot_takeoff(), lib.periodicity()):
+    rear = lib.TOE_CORNERS if phases[-1].toe_free else lib.STANCE_CORNERS
+    for term in (lib.landing_flat(), lib.landing_approach(), lib.step_speed(), lib.impact_equations(biped),
+                 lib.impulse_validity(biped)):
         prob.events.add(term)
+    if impactless:
+        prob.events.remove("landing_approach")
+        prob.events.add(lib.landing_at_rest())
+    else:
+        prob.events.add(lib.rear_foot_takeoff(rear))
+    prob.events.add(lib.periodicity())
+    if toe_angle_range is not None:
+        prob.events.add(lib.final_toe_angle(math.radians(lo), math.radians(hi)))
     if trunk_roll_zero:
         prob.events.add(lib.trunk_roll_zero())
     if max_step_width is not None:
@@ -113,10 +158,35 @@ def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_r
     return prob
 
 
+DEFAULT_TOE_ANGLE_RANGE = (5.0, 45.0)  #: deg, the paper's bounds on the final toe angle (Section IV-A)
+
+
+def _check_toe_range(rng, biped) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in rng)
+    except (TypeError, ValueError):
+        raise InputError(f"toe angle range must be two numbers (deg), got {rng!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi < 90.0):
+        raise InputError(f"toe angle range must satisfy 0 <= lo <= hi < 90 deg, got {rng!r}")
+    top = math.degrees(float(biped.limits.upper[0]))
+    if lo > top:
+        raise InputError(f"toe angle range {lo:g}..{hi:g} deg lies above the toe joint's range (<= {top:.1f} deg)")
+    return lo, hi
+
+
 def gait_a(speed: float = 1.0, biped=None, dyn=None, **options) -> GaitProblem:
     """Gait A (Section II-A1): flat-foot single support ended by a passive impact."""
     biped, dyn = _model(biped, dyn)
     return single_support_step("A", biped, dyn, speed, (FLAT,), **options)
+
+
+def gait_b(speed: float = 1.0, biped=None, dyn=None, **options) -> GaitProblem:
+    """Gait B (Section II-A2): a flat-foot subphase of free duration T_f, then an underactuated
+    subphase of free duration T_r in which the stance foot rotates about its toe (q0 free, Gamma_0 = 0,
+    eq. (6); ZMP on the toe line, eq. (11)), ended by the impact of the swing foot landing flat while the
+    rear foot is on its toe. v = d / (T_f + T_r); the final toe angle within ``toe_angle_range`` deg."""
+    biped, dyn = _model(biped, dyn)
+    return single_support_step("B", biped, dyn, speed, (FLAT, TOE), **options)
 
 
 def _model(biped, dyn):
@@ -131,4 +201,4 @@ def _model(biped, dyn):
     return biped, dyn
 
 
-GAITS = {"A": gait_a}
+GAITS = {"A": gait_a, "B": gait_b}

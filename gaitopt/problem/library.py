@@ -24,6 +24,8 @@ ZMP_BACKOFF = 0.002
 #: Added to the swing clearance profile's height in the NLP (m).
 CLEARANCE_BACKOFF = 0.001
 STANCE_CORNERS = ("st_sole_fl", "st_sole_fr", "st_sole_bl", "st_sole_br")
+#: the stance sole's corners on the toe line: the points still on the ground in a toe phase
+TOE_CORNERS = ("st_sole_fl", "st_sole_fr")
 
 
 def _mg(biped) -> float:
@@ -35,19 +37,19 @@ def torque_limits(biped) -> PathConstraint:
     """|Gamma_j| <= Gamma_j^max for the 14 motorised joints (N.m; scale: the limit)."""
     lim = biped.limits.torque[1:]
     return PathConstraint("torque", lambda c: c.tau[1:], -lim, lim, lim, doc="actuator torque limits",
-                          margin=BACKOFF * lim)
+                          margin=BACKOFF * lim, check="torque")
 
 
 def joint_angle_limits(biped) -> PathConstraint:
     """Joint angle limits of q1..q14 (rad; scale 1 rad)."""
     lo, hi = biped.limits.lower[1:], biped.limits.upper[1:]
-    return PathConstraint("joint_angle", lambda c: c.q[1:], lo, hi, 1.0, doc="joint ranges")
+    return PathConstraint("joint_angle", lambda c: c.q[1:], lo, hi, 1.0, doc="joint ranges", check="joint_angle")
 
 
 def joint_velocity_limits(biped) -> PathConstraint:
     """|qdot_j| <= qdot_j^max for the 14 motorised joints (rad/s; scale: the limit)."""
     lim = biped.limits.velocity[1:]
-    return PathConstraint("joint_velocity", lambda c: c.v[1:], -lim, lim, lim, doc="actuator speed limits")
+    return PathConstraint("joint_velocity", lambda c: c.v[1:], -lim, lim, lim, doc="actuator speed limits", check="joint_velocity")
 
 
 def flat_foot_contact(biped) -> PathConstraint:
@@ -59,7 +61,7 @@ def flat_foot_contact(biped) -> PathConstraint:
     zmp = ZMP_BACKOFF * mg  # N.m: the ZMP kept 2 mm inside the sole at full weight, between the points too
     return PathConstraint("flat_contact", lambda c: c.dyn.flat_contact(c.wrench), 0.0, np.inf, scale,
                           phases=("flat",), doc="f_z >= 0, friction cone, ZMP in the foot (3)",
-                          margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp, zmp, zmp]))
+                          margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp, zmp, zmp]), check="flat_contact")
 
 
 def toe_line_contact(biped) -> PathConstraint:
@@ -70,13 +72,23 @@ def toe_line_contact(biped) -> PathConstraint:
     zmp = ZMP_BACKOFF * mg
     return PathConstraint("toe_contact", lambda c: c.dyn.toe_contact(c.wrench), 0.0, np.inf, scale,
                           phases=("toe",), doc="f_z >= 0, friction cone, ZMP on the toe line (11)",
-                          margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp]))
+                          margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp]), check="toe_contact")
 
 
 def passive_toe(biped) -> PathConstraint:
     """Gamma_0 = 0 in the toe-rotation subphase: no moment about the toe line, eq. (6) (N.m)."""
     return PathConstraint("passive_toe", lambda c: c.tau[0], 0.0, 0.0, _mg(biped) * biped.foot_length,
-                          phases=("toe",), doc="m_Gy = 0 (6)")
+                          phases=("toe",), doc="m_Gy = 0 (6)", check="passive_toe")
+
+
+def toe_angle_limits(biped) -> PathConstraint:
+    """0 <= q0 <= q0_max in the toe-rotation subphase (rad): the stance heel above the ground, the toe
+    within its range. The transcriptions also bound q0 between the points (Bezier hulls). Not imposed
+    at heel-off, where q0 = 0 and its rate 0 by continuity with the flat subphase."""
+    lim = biped.limits
+    return PathConstraint("toe_angle", lambda c: c.q[0], float(lim.lower[0]), float(lim.upper[0]), 1.0,
+                          phases=("toe",), doc="toe joint range, heel off the ground", check="toe_angle",
+                          at_phase_start=False)
 
 
 def swing_clearance(biped, height: float) -> PathConstraint:
@@ -95,7 +107,7 @@ def swing_clearance(biped, height: float) -> PathConstraint:
         return ca.vertcat(*[c.position(f)[2] - floor for f in SWING_CORNERS])
 
     return PathConstraint("swing_clearance", fn, 0.0, np.inf, 0.01, doc=f"swing foot clearance {height} m",
-                          interior=True)
+                          interior=True, check="swing_clearance")
 
 
 # ----------------------------------------------------------------------------- events ----------------
@@ -106,7 +118,7 @@ def landing_flat() -> EventConstraint:
         R = e.rotation("sw_sole")
         return ca.vertcat(e.position("sw_sole")[2], R[0, 2], R[1, 2])
 
-    return EventConstraint("landing_flat", fn, 0.0, 0.0, np.array([0.01, 0.01, 0.01]), doc="swing foot flat at T")
+    return EventConstraint("landing_flat", fn, 0.0, 0.0, np.array([0.01, 0.01, 0.01]), doc="swing foot flat at T", check="landing_flat")
 
 
 def landing_approach() -> EventConstraint:
@@ -115,13 +127,13 @@ def landing_approach() -> EventConstraint:
     last collocation points."""
     return EventConstraint("landing_approach",
                            lambda e: ca.vertcat(*[e.dyn.velocity(f)(e.q_end, e.v_end)[0][2] for f in SWING_CORNERS]),
-                           -np.inf, 0.0, 0.01, doc="swing foot lands from above")
+                           -np.inf, 0.0, 0.01, doc="swing foot lands from above", check="landing_approach")
 
 
 def step_speed() -> EventConstraint:
     """Average speed v = d / T, d the swing toe's x at landing (m)."""
     return EventConstraint("speed", lambda e: e.position("sw_toe")[0] - e.speed * e.T, 0.0, 0.0, 0.01,
-                           doc="d = v T")
+                           doc="d = v T", check="speed")
 
 
 def impact_equations(biped) -> EventConstraint:
@@ -129,7 +141,7 @@ def impact_equations(biped) -> EventConstraint:
     mg = _mg(biped)
     scale = np.concatenate([np.full(20, 0.1 * mg * 0.05), np.full(6, 0.01)])
     return EventConstraint("impact", lambda e: e.dyn.impact_residual(e.q_end, e.v_end, e.V_plus, e.impulse),
-                           0.0, 0.0, scale, doc="impact model (12)")
+                           0.0, 0.0, scale, doc="impact model (12)", check="impact")
 
 
 def impulse_validity(biped) -> EventConstraint:
@@ -143,15 +155,34 @@ def impulse_validity(biped) -> EventConstraint:
         I = e.impulse
         return ca.vertcat(I[2], friction_cone(I[0], I[1], I[2], mu, 1e-3))
 
-    return EventConstraint("impulse", fn, 0.0, np.inf, np.array([1.0, 1.0]), doc="I_z >= 0, friction cone")
+    return EventConstraint("impulse", fn, 0.0, np.inf, np.array([1.0, 1.0]), doc="I_z >= 0, friction cone", check="impulse")
 
 
 def rear_foot_takeoff(frames=STANCE_CORNERS) -> EventConstraint:
     """The rear (old stance) foot leaves the ground after the impact: vertical post-impact velocity of
-    its sole points >= 0 (m/s)."""
+    its sole points on the ground (``frames``: the four corners after a flat phase, the toe corners
+    after a toe phase) >= 0 (m/s)."""
     return EventConstraint("rear_takeoff",
                            lambda e: ca.vertcat(*[e.post_impact_velocity(f)[2] for f in frames]),
-                           0.0, np.inf, 0.01, doc="rear foot does not push into the ground")
+                           0.0, np.inf, 0.01, doc="rear foot does not push into the ground", check="rear_takeoff")
+
+
+def landing_at_rest() -> EventConstraint:
+    """Impactless landing: the swing sole's linear and angular velocity are zero just before it touches
+    the ground (m/s, rad/s), so that the impact map gives a zero impulse and V+ = V- (the paper's
+    impactless gaits, Fig. 9)."""
+
+    def fn(e):
+        lin, ang = e.dyn.velocity("sw_sole")(e.q_end, e.v_end)
+        return ca.vertcat(lin, ang)
+
+    return EventConstraint("landing_at_rest", fn, 0.0, 0.0, 0.01, doc="swing foot at rest at landing (no impact)", check="landing_at_rest")
+
+
+def final_toe_angle(lo: float, hi: float) -> EventConstraint:
+    """The toe angle at the impact within [lo, hi] (rad): the paper's [5, 45] deg."""
+    return EventConstraint("final_toe_angle", lambda e: e.q_end[0], lo, hi, 0.01,
+                           doc=f"final toe angle in [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg", check="final_toe_angle")
 
 
 def periodicity() -> EventConstraint:
@@ -162,23 +193,23 @@ def periodicity() -> EventConstraint:
         qn, vn = e.dyn.relabel(e.q_end, e.v_plus_chain)
         return ca.vertcat(qn[1:] - e.q_start[1:], vn[1:] - e.v_start[1:])
 
-    return EventConstraint("periodicity", fn, 0.0, 0.0, 0.01, doc="cyclic gait, legs swap roles")
+    return EventConstraint("periodicity", fn, 0.0, 0.0, 0.01, doc="cyclic gait, legs swap roles", check="periodicity")
 
 
 def trunk_roll_zero() -> EventConstraint:
     """Trunk frontal inclination zero at the double support (the paper's choice, Section III-A2)."""
     return EventConstraint("trunk_roll_zero", lambda e: e.rotation("trunk_center")[2, 1], 0.0, 0.0, 0.01,
-                           doc="trunk roll = 0 at impact")
+                           doc="trunk roll = 0 at impact", check="trunk_roll_zero")
 
 
 def step_width_max(width: float) -> EventConstraint:
     """Step width at most ``width``: the landing toe's lateral distance from the stance toe (m). Not in
     the paper; without it the reconstructed robot spreads its legs (see the README)."""
     return EventConstraint("step_width", lambda e: e.position("sw_toe")[1], -np.inf, width, 0.01,
-                           doc=f"step width <= {width} m")
+                           doc=f"step width <= {width} m", check="step_width")
 
 
 # ----------------------------------------------------------------------------- costs -----------------
 def torque_squared() -> CostTerm:
     """Gamma' Gamma over the 14 motorised joints (N^2.m^2), eq. (34) once divided by d."""
-    return CostTerm("torque_squared", lambda c: ca.sumsqr(c.tau[1:]), doc="(1/d) int Gamma'Gamma dt (34)")
+    return CostTerm("torque_squared", lambda c: ca.sumsqr(c.tau[1:]), doc="(1/d) int Gamma'Gamma dt (34)", check="torque_squared")

@@ -111,10 +111,17 @@ class PathConstraint:
     #: not imposed at the step's first and last points (where other constraints already fix the
     #: quantity: imposing it twice would make the active constraints linearly dependent)
     interior: bool = False
+    #: False: not imposed in the NLP at the first point of each phase (where the junction with the
+    #: previous phase already fixes the quantity, e.g. the toe angle 0 at heel-off: a bound that an
+    #: equality holds exactly on leaves Ipopt's barrier no interior); the verification checks it there
+    at_phase_start: bool = True
     #: back-off (same units as fn) by which the NLP tightens finite bounds, so that the trajectory
     #: between collocation points, where nothing is imposed, still satisfies the true bounds; the
     #: verification checks the true bounds [lb, ub]
     margin: np.ndarray | float = 0.0
+    #: the verification's independent (Pinocchio) check of this term, by key in
+    #: :mod:`gaitopt.verify.path`; None: the verification evaluates ``fn`` itself (user terms)
+    check: str | None = None
 
     def applies(self, phase: str) -> bool:
         return self.phases is None or phase in self.phases
@@ -130,6 +137,8 @@ class EventConstraint:
     ub: np.ndarray | float
     scale: np.ndarray | float = 1.0
     doc: str = ""
+    #: the verification's independent check, by key in :mod:`gaitopt.verify.events`; None: ``fn``
+    check: str | None = None
 
 
 @dataclass
@@ -141,6 +150,8 @@ class CostTerm:
     weight: float = 1.0
     phases: tuple[str, ...] | None = None
     doc: str = ""
+    #: the verification's independent check (``"torque_squared"``); None: ``fn`` on the fine grid
+    check: str | None = None
 
     def applies(self, phase: str) -> bool:
         return self.phases is None or phase in self.phases

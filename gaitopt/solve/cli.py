@@ -1,7 +1,9 @@
 """``gaitopt solve``: solve one gait at one speed, verify it, write its JSON result.
 
 Exit codes: 0 a converged and verified optimum (result written), 1 the solve did not converge or the
-verification failed (nothing written; the message names the failed constraints), 2 bad input.
+verification failed (nothing written; the message names the failed constraints), 2 bad input (checked
+before the solve, the output path by creating a file beside it), 130 / 143 interrupted by SIGINT /
+SIGTERM (nothing written).
 """
 
 from __future__ import annotations
@@ -9,6 +11,12 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+
+
+#: largest --nodes: 10x the default mesh. Building the dt NLP of gait A took 3.5 s and 250 MB of
+#: memory at N = 20, 5.2 s and 330 MB at N = 200 (about 0.4 MB per interval: 100,000 would need tens
+#: of GB); and N = 40 already changes the cost by only 1.4 % from N = 20 (README, mesh convergence).
+MAX_NODES = 200
 
 
 def default_out(gait: str, speed: float, method: str) -> Path:
@@ -22,10 +30,17 @@ def add_parser(subparsers) -> None:
     p = subparsers.add_parser("solve", help="solve one gait at one speed, verify it, save it",
                               description="Compute the torque-optimal cyclic gait at a speed, re-check it "
                                           "with Pinocchio on a finer grid and write a JSON result.")
-    p.add_argument("--gait", default="A", help="gait: A (flat foot, impact)")
+    p.add_argument("--gait", default="A", help="gait: A (flat foot, impact) or B (flat foot, then toe rotation, impact)")
+    p.add_argument("--impactless", action="store_true",
+                   help="the swing foot lands at rest: no impulse (the paper's impactless variant)")
+    p.add_argument("--toe-angle-range", type=str, default="5:45", metavar="LO:HI",
+                   help="gait B: bounds of the final toe angle, deg (default 5:45, the paper's)")
+    p.add_argument("--robot", type=str, default=None, metavar="PATH",
+                   help="robot parameter file (default problems/hydroid/hydroid.toml)")
     p.add_argument("--speed", type=str, required=True, help="average walking speed, m/s (> 0)")
     p.add_argument("--method", default="dt", help="dt (Hermite-Simpson, default) or spline (the paper's)")
-    p.add_argument("--nodes", type=str, default="20", help="mesh intervals (dt) or grid intervals (spline), >= 4")
+    p.add_argument("--nodes", type=str, default="20",
+                   help=f"mesh intervals (dt) or grid intervals (spline), 4 to {MAX_NODES} (default 20)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true",
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
@@ -57,8 +72,8 @@ def parse_inputs(args):
         nodes = int(args.nodes)
     except ValueError:
         raise InputError(f"--nodes must be an integer, got {args.nodes!r}") from None
-    if nodes < 4:
-        raise InputError(f"--nodes must be >= 4, got {nodes}")
+    if not 4 <= nodes <= MAX_NODES:
+        raise InputError(f"--nodes must be between 4 and {MAX_NODES}, got {nodes}")
     if args.method not in METHODS:
         raise InputError(f"unknown method {args.method!r} (expected one of {', '.join(METHODS)})")
     if not math.isfinite(args.clearance) or args.clearance < 0:
@@ -69,19 +84,63 @@ def parse_inputs(args):
     return gait, speed, nodes
 
 
-def run(args: argparse.Namespace) -> int:
-    from gaitopt.errors import SolveError
-    from gaitopt.io import atomic_write_json, check_writable
+def parse_toe_range(text: str) -> tuple[float, float]:
+    """``"LO:HI"`` in degrees -> (lo, hi); InputError unless 0 <= lo <= hi < 90."""
+    from gaitopt.errors import InputError
+
+    try:
+        lo, hi = (float(x) for x in str(text).split(":"))
+    except ValueError:
+        raise InputError(f"--toe-angle-range must be LO:HI in degrees, got {text!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi < 90.0):
+        raise InputError(f"--toe-angle-range must satisfy 0 <= LO <= HI < 90 deg, got {text!r}")
+    return lo, hi
+
+
+def build_problem(args, gait: str, speed: float):
+    """The gait problem of the command line (robot, options)."""
     from gaitopt.problem.gait import GAITS
+    from gaitopt.robot.model import default_params_path, load_biped
+
+    biped = load_biped(args.robot if args.robot else default_params_path())
+    options = dict(clearance=args.clearance, trunk_roll_zero=args.trunk_roll_zero,
+                   max_step_width=args.max_step_width, impactless=args.impactless)
+    if gait == "B":
+        options["toe_angle_range"] = parse_toe_range(args.toe_angle_range)
+    return GAITS[gait](speed, biped=biped, **options)
+
+
+def print_stage(stage) -> None:
+    """One line as each NLP stage finishes (a solve otherwise prints nothing for tens of seconds)."""
+    r = stage.result
+    print(f"  stage {stage.method} (N = {stage.nodes}, {'warm' if stage.warm else 'cold'}): {r.status}, "
+          f"{r.iterations} iterations, {r.wall_time:.1f} s (build {stage.build_time:.1f} s), cost {r.cost:.1f}",
+          flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    from gaitopt import interrupt
+    from gaitopt.errors import SolveError
+    from gaitopt.io import atomic_write_json, prove_writable
     from gaitopt.solve.pipeline import solve_gait
     from gaitopt.solve.result import outcome_to_dict, summary
 
     gait, speed, nodes = parse_inputs(args)
-    out = check_writable(Path(args.out) if args.out else default_out(gait, speed, args.method))
-    problem = GAITS[gait](speed, clearance=args.clearance, trunk_roll_zero=args.trunk_roll_zero,
-                          max_step_width=args.max_step_width)
+    if gait == "B":
+        parse_toe_range(args.toe_angle_range)
+    label = f"{gait}-impactless" if args.impactless else gait
+    # an explicit --out "" is bad input, not the default; the file is created (and removed) to prove it
+    out = prove_writable(args.out if args.out is not None else default_out(label, speed, args.method))
+    if args.compile:
+        from gaitopt.transcription.compiled import check_cache_dir
+
+        check_cache_dir()
+    problem = build_problem(args, gait, speed)
     opts = {"ipopt.print_level": 5} if args.verbose else None
-    outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile)
+    # CasADi swallows an interrupt during Ipopt's iterations: re-raise it after each stage (and here)
+    outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile,
+                         progress=lambda stage: (print_stage(stage), interrupt.check()))
+    interrupt.check()
     result = outcome_to_dict(outcome)
     print(summary(result))
     if result["status"] != "optimal":

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gaitopt import interrupt
 from gaitopt.errors import InputError
 from gaitopt.transcription.guess import impact_guess, swing_trajectory
 from gaitopt.transcription.hermite_simpson import HermiteSimpson
@@ -91,26 +92,35 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=
             tp.layout.set_initial(name, value)
     tp.initialise_integrals()
     res = solve(tp)
+    interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
     nodes = getattr(method, "N", getattr(method, "M", 0))
     return Stage(method.name, nodes, tp.build_time, res, warm, compile), tp
 
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
-               ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False) -> Outcome:
+               ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False,
+               guess=None, progress=None) -> Outcome:
     """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring. ``compile``:
-    evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`)."""
+    evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`).
+
+    ``guess``: an earlier optimum to warm-start from (an :class:`Outcome`, or any object with a
+    ``trajectory`` and a ``values`` dict): the first guess and the spline stage are skipped and
+    ``method`` starts from it directly (the trajectory is resampled on the new mesh, so the guess may
+    come from another speed or mesh). ``progress``: called with each :class:`Stage` as it finishes."""
     if method not in METHODS:
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
         raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
-    from gaitopt.verify import verify
 
+    if guess is not None:
+        return _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress)
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
     spline = PaperSpline(spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
     st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False,
                       ipopt_options=ipopt_options, compile=compile)
     stages = [st_sp]
+    _notify(progress, st_sp)
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
     if method == "dt":
         dt = HermiteSimpson(nodes)
@@ -121,7 +131,29 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
             st_dt, _ = _stage(problem, dt, first, impact_guess(problem, first), warm=False,
                               ipopt_options=ipopt_options, compile=compile)
         stages.append(st_dt)
+        _notify(progress, st_dt)
         traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
+    return _finish(problem, method, nodes, stages, traj, values, verify_factor)
+
+
+def _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress) -> Outcome:
+    """One warm stage of ``method`` from an earlier optimum ``guess``, then the verification."""
+    m = METHODS[method](nodes)
+    st, _ = _stage(problem, m, guess.trajectory, warm_values(guess.values), warm=True,
+                   ipopt_options=ipopt_options, compile=compile)
+    _notify(progress, st)
+    return _finish(problem, method, nodes, [st], m.trajectory(problem, st.result.values), st.result.values,
+                   verify_factor)
+
+
+def _notify(progress, stage) -> None:
+    if progress is not None:
+        progress(stage)
+
+
+def _finish(problem, method, nodes, stages, traj, values, verify_factor) -> Outcome:
+    from gaitopt.verify import verify
+
     report = verify(problem, traj, values["impact.V_plus"].ravel(), values["impact.impulse"].ravel(),
                     factor=verify_factor)
     return Outcome(problem, method, nodes, stages, traj, report, values)

@@ -23,8 +23,10 @@ def nominal_step(speed: float) -> tuple[float, float]:
     return d, d / speed
 
 
-def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02):
-    """q (15,) with both feet flat, the swing toe at (step_length, step_width, 0), the trunk upright,
+def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02,
+                   toe_angle: float = 0.0):
+    """q (15,) with the swing foot flat, the swing toe at (step_length, step_width, 0), the rear (stance)
+    foot rotated by ``toe_angle`` rad about its toe (0: flat), the trunk upright,
     midway between the feet, its hips near ``crouch`` m below the height of straight legs and midway
     along x (least squares, with the joint angles' squares).
 
@@ -42,7 +44,7 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     z_hip = b.params.foot["ankle_height"].value + ca.sqrt(leg**2 - (d / 2) ** 2) - crouch
     x_mid = float(dyn.placement("trunk_center")(np.zeros(NQ))[0][0])  # above the ankles at q = 0
     upright = lambda R: ca.vertcat(R[0, 1], R[0, 2], R[1, 2])  # noqa: E731  (R = I near the identity)
-    g = ca.vertcat(p_sw - ca.vertcat(d, w, 0.0), upright(R_sw), upright(R_tr), p_tr[1] - w / 2, q[0])
+    g = ca.vertcat(p_sw - ca.vertcat(d, w, 0.0), upright(R_sw), upright(R_tr), p_tr[1] - w / 2, q[0] - toe_angle)
     # the hips' height and fore-aft place are wishes, not constraints: with the ankle pitch at its
     # limit a long step needs lower hips
     f = ca.sumsqr(q) + 1e4 * (p_tr[2] - z_hip) ** 2 + 1e2 * (p_tr[0] - (x_mid + d / 2)) ** 2
@@ -50,6 +52,7 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     solver = ca.nlpsol("ik", "ipopt", {"x": q, "p": d, "f": f, "g": g},
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
     x = np.zeros(NQ)
+    x[0] = toe_angle
     x[[4, 11]] = -0.3, 0.3  # knees bent
     n = max(1, int(np.ceil(abs(step_length) / 0.05)))
     for dk in np.linspace(0.0, step_length, n + 1)[1:]:
@@ -61,16 +64,30 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     return x
 
 
+#: first guess of a gait with a toe phase: the flat subphase's share of the step, and the final toe
+#: angle (rad); the paper's gait B at 1 m/s: 0.18 s of 0.42 s, 36.9 deg
+FLAT_SHARE, TOE_ANGLE = 0.45, 0.35
+
+
 def swing_trajectory(problem, step_length: float | None = None, duration: float | None = None,
                      lift: float = 0.5) -> Trajectory:
-    """A smooth step from E q_f to q_f, swing knee flexed by ``lift`` rad at mid-step (single phase,
-    or split evenly over the problem's phases)."""
+    """A smooth step from E q_f to q_f, swing knee flexed by ``lift`` rad at mid-step.
+
+    With a toe phase (gait B) the flat subphase takes FLAT_SHARE of the step and the double support
+    has the rear foot on its toe at TOE_ANGLE; the toe angle q0 stays 0 in the flat subphase and rises
+    to it in the toe subphase (minimum-jerk), the other joints blend over the whole step."""
     b = problem.biped
     d0, T0 = nominal_step(problem.speed)
     d = step_length or d0
     T = duration or d / problem.speed
-    qf = double_support(problem, d)
+    toe = [ph.toe_free for ph in problem.phases]
+    if any(toe[:-1]) or len(toe) > 2:
+        raise ValueError("first guess: a toe phase may only be the last of at most two phases")
+    theta = TOE_ANGLE if toe[-1] else 0.0
+    qf = double_support(problem, d, toe_angle=theta)
     qi = b.relabel(qf)
+    shares = [1.0] if len(toe) == 1 else ([FLAT_SHARE, 1 - FLAT_SHARE] if toe[-1] else [0.5, 0.5])
+    Tf = T * shares[0] if toe[-1] else T
     bump = np.zeros(NQ)
     names = list(b.joint_names)
     bump[names.index("sw_knee")] = lift
@@ -87,10 +104,15 @@ def swing_trajectory(problem, step_length: float | None = None, duration: float 
         q = qi + blend * (qf - qi) + bm * bump
         v = dblend * (qf - qi) + dbm * bump
         a = ddblend * (qf - qi) + ddbm * bump
+        if theta:  # the toe: 0 until the heel rises at Tf, then a minimum-jerk rise to theta
+            Tr = T - Tf
+            r = np.clip((np.asarray(t) - Tf) / Tr, 0, 1)
+            q[:, 0] = theta * (10 * r**3 - 15 * r**4 + 6 * r**5)
+            v[:, 0] = theta * (30 * r**2 - 60 * r**3 + 30 * r**4) / Tr
+            a[:, 0] = theta * (60 * r - 180 * r**2 + 120 * r**3) / Tr**2
         return q, v, a
 
-    n = len(problem.phases)
-    return Trajectory({ph.name: T / n for ph in problem.phases}, sampler, np.linspace(0, T, 11))
+    return Trajectory({ph.name: T * sh for ph, sh in zip(problem.phases, shares)}, sampler, np.linspace(0, T, 11))
 
 
 def impact_guess(problem, trajectory: Trajectory) -> dict:

@@ -54,6 +54,9 @@ class HermiteSimpson:
             if not ph.toe_free:
                 qlo[0] = qhi[0] = vmax[0] = amax[0] = 0.0
             lo, hi = np.concatenate([qlo, -vmax, -amax]), np.concatenate([qhi, vmax, amax])
+            lo = np.tile(lo[:, None], 2 * N + 1)
+            if ph.toe_free and ph is not problem.phases[0]:
+                lo[0, 0] = -np.inf  # heel-off: q0 = 0 by the junction (see heel_off_rows)
             scale = np.concatenate([np.ones(NQ), np.ones(NQ), np.full(NQ, 10.0)])
             layout.add(f"{ph.name}.z", (3 * NQ, 2 * N + 1), lo, hi, 0.0, scale)
             layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
@@ -107,7 +110,14 @@ class HermiteSimpson:
         """Kinematic limits between the points, exactly: on each interval q is a cubic and v a quadratic,
         which stay inside the convex hull of their Bezier control points. Bounding the inner control
         points (q_k + h v_k/3, q_k+1 - h v_k+1/3 for q; v_k + h a_k/2 for v) as well as the knots
-        guarantees the angle and speed limits for all t, not only at the points."""
+        guarantees the angle and speed limits for all t, not only at the points (in a toe phase the toe
+        angle's range too: the stance heel stays above the ground between the points).
+
+        Heel-off: a toe phase after a flat one starts at q0 = 0 with rate 0 (the junction's equalities).
+        The bound q0 >= 0 there, and the hull row q0 + h/3 v0 >= 0 of its first interval, are then
+        identities an equality holds at exactly, which leaves Ipopt's barrier no interior (its duals
+        grew to 1e12 in a first try); both are relaxed to -inf. The later hull rows and bounds hold the
+        heel above the ground from there on."""
         lim = problem.biped.limits
         out = []
         for ph in problem.phases:
@@ -115,10 +125,13 @@ class HermiteSimpson:
             q, v, a = self._split(var[f"{ph.name}.z"])
             h = var[f"{ph.name}.T"] / N
             k, k1 = slice(0, 2 * N - 1, 2), slice(2, 2 * N + 1, 2)
-            r = slice(1, NQ)
-            lo, hi = np.tile(lim.lower[1:, None], N), np.tile(lim.upper[1:, None], N)
-            vm = np.tile(lim.velocity[1:, None], N)
-            out.append((f"{ph.name}.hull_q_in", ca.vec(q[r, k] + h / 3 * v[r, k]), lo.ravel("F"), hi.ravel("F"), 1.0))
+            r = slice(0 if ph.toe_free else 1, NQ)  # the toe angle too where it moves
+            lo, hi = np.tile(lim.lower[r, None], N), np.tile(lim.upper[r, None], N)
+            vm = np.tile(lim.velocity[r, None], N)
+            lo_in = lo.copy()
+            if ph.toe_free and ph is not problem.phases[0]:
+                lo_in[0, 0] = -np.inf  # q0 + h/3 v0 = 0 at heel-off, identically (see heel_off_rows)
+            out.append((f"{ph.name}.hull_q_in", ca.vec(q[r, k] + h / 3 * v[r, k]), lo_in.ravel("F"), hi.ravel("F"), 1.0))
             out.append((f"{ph.name}.hull_q_out", ca.vec(q[r, k1] - h / 3 * v[r, k1]), lo.ravel("F"), hi.ravel("F"), 1.0))
             out.append((f"{ph.name}.hull_v", ca.vec(v[r, k] + h / 2 * a[r, k]), -vm.ravel("F"), vm.ravel("F"),
                         vm.ravel("F")))

@@ -101,7 +101,7 @@ def _node_function(problem, phase_name: str, compile: bool = False):
         g.append(e / ca.DM(sc))
         lb.append(lo / sc)
         ub.append(hi / sc)
-        blocks.append((term.name, off, e.numel(), term.interior))
+        blocks.append((term.name, off, e.numel(), term.interior, term.at_phase_start))
         off += e.numel()
     costs = [ca.SX(term.fn(ctx)) if term.applies(phase_name) else ca.SX(0) for term in problem.costs]
     g, L = ca.vertcat(*g), ca.vertcat(*costs)
@@ -157,18 +157,20 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     for ip, ps in enumerate(samples):
         F, (Jf, Hf), blocks, lb, ub = _node_function(problem, ps.name, compile)
         n = len(ps.s)
-        sigma = (ip + ps.s) / nph  # step-normalised time for the clearance profile (phases in equal shares)
+        sigma = problem.step_fraction(ip, ps.s)
         z = ca.vertcat(ps.Q, ps.V, ps.A)
         G, L = F.map(n, "serial")(z, ca.DM(ps.s).T, ca.DM(sigma).T)
         structured = ps.z_block is not None
         lbn, ubn = np.tile(lb[:, None], n), np.tile(ub[:, None], n)
         ends = [i for i in range(n) if (ip == 0 and i == 0) or (ip == nph - 1 and i == n - 1)]
-        for name, off, size, interior in blocks:
+        for name, off, size, interior, at_start in blocks:
             if interior:
                 lbn[off:off + size, ends], ubn[off:off + size, ends] = -np.inf, np.inf
+            if not at_start:
+                lbn[off:off + size, 0], ubn[off:off + size, 0] = -np.inf, np.inf
         start = push(f"{ps.name}/path", ca.vec(G), lbn.ravel(order="F"), ubn.ravel(order="F"), "path", structured)
         ng = G.shape[0]
-        for name, off, size, _ in blocks:  # per-term views of the point-major path block, for reports
+        for name, off, size, *_ in blocks:  # per-term views of the point-major path block, for reports
             rows.append(RowBlock(f"{ps.name}/{name}", start + off, size, "path-term", stride=ng, count=n))
         integral, quad = var[f"{ps.name}.integral"], ca.mtimes(L, ca.DM(ps.weights))
         quadratures[f"{ps.name}.integral"] = ca.Function(f"quad_{ps.name}", [x], [quad])

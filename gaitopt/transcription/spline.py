@@ -1,10 +1,21 @@
-"""The paper's parameterisation (Section III-A, ``--method spline``): cubic splines with 3 knots.
+"""The paper's parameterisation (Section III, ``--method spline``): two cubic pieces per joint.
 
-Each joint follows a C2 cubic spline with knots at 0, T/2, T, defined by the initial state (q_i, qd_i),
-the intermediate configuration q_int at T/2 and the final state (q_f, qd_f). With h = T/2, C2
-continuity at the middle knot fixes the velocity there (clamped spline):
+Gait A (Section III-A): each joint follows a C2 cubic spline with knots at 0, T/2, T, defined by the
+initial state (q_i, qd_i), the intermediate configuration q_int at T/2 and the final state (q_f, qd_f).
+With h = T/2, C2 continuity at the middle knot fixes the velocity there (clamped spline):
 
     qd_int = (3 (q_f - q_i) / h - qd_i - qd_f) / 4.
+
+Gait B (Section III-B): the flat subphase is one cubic polynomial in time per joint from (q_i, qd_i) to
+the configuration and velocity (q_int, qd_int) at which the heel rises, after T_f (the paper's 29
+parameters T_f, q_f, qd_f of that subphase); the toe subphase is a second cubic from there to
+(q_f, qd_f) at the impact, after T_r. The toe angle q0 is 0 with zero rate in the flat piece and
+rises from (0, 0) in the toe piece. This departs from the paper in one respect: the paper writes the
+toe subphase as a geometric path q(s), cubic in a path variable s, with the time law s(t) integrated
+from the zero-moment condition about the toe ((20)-(33)), so that Gamma_0 = 0 holds exactly; here the
+toe piece is cubic in time and Gamma_0 = 0 is imposed at the grid points (the ``passive_toe`` path
+constraint), as the direct transcription does. Used as dt's warm start, only the neighbourhood of the
+optimum matters.
 
 The optimisation parameters are q_f (the double-support configuration), q_int, qd_f and T_f, as in the
 paper (37 parameters there). Two differences, both written as equality constraints rather than
@@ -19,7 +30,7 @@ Constraints and the cost are evaluated on a uniform grid of 2M + 1 points (Simps
 states at those points are "lifted": they are decision variables z_i = (q, v, a)(t_i) tied to the spline
 by equality constraints, which changes nothing in the solution set but lets the NLP use the same
 block-diagonal per-point derivatives as the direct transcription (an automatic Hessian through the dense
-spline map costs ~0.2 s per evaluation). Only single-phase (flat-foot) gaits are supported.
+spline map costs ~0.2 s per evaluation). Gaits with one flat phase (A) or a flat then a toe phase (B).
 """
 
 from __future__ import annotations
@@ -42,9 +53,20 @@ def _basis(tau):
     return H, dH, ddH
 
 
+def piece_eval(p0, m0, p1, m1, h, tau):
+    """q, qd, qdd (15, n) of the cubic Hermite piece from (p0, m0) to (p1, m1) over a duration h at
+    normalised times tau (n,) in [0, 1], for CasADi or numpy arguments."""
+    H, dH, ddH = _basis(np.clip(np.asarray(tau, dtype=float), 0.0, 1.0))
+    cols = [p0, h * m0, p1, h * m1]
+    sym = any(isinstance(c, (ca.MX, ca.SX)) for c in cols)
+    comb = (lambda B: sum(c @ ca.DM(B[k]).T for k, c in enumerate(cols))) if sym else \
+        (lambda B: sum(np.outer(c, B[k]) for k, c in enumerate(cols)))
+    return comb(H), comb(dH) / h, comb(ddH) / h**2
+
+
 def spline_eval(qi, vi, qm, qf, vf, T, s):
-    """q, qd, qdd of the 3-knot spline at normalised times s (n,), for CasADi or numpy arguments.
-    Returns matrices (15, n)."""
+    """q, qd, qdd of gait A's 3-knot spline at normalised times s (n,): a list of (indices, q, v, a)
+    per piece, matrices (15, n_piece)."""
     h = T / 2
     vm = (3 * (qf - qi) / h - vi - vf) / 4
     s = np.asarray(s, dtype=float)
@@ -52,118 +74,184 @@ def spline_eval(qi, vi, qm, qf, vf, T, s):
     out = []
     for piece, (p0, m0, p1, m1) in ((True, (qi, vi, qm, vm)), (False, (qm, vm, qf, vf))):
         idx = np.where(first == piece)[0]
-        tau = np.clip(2 * s[idx] - (0.0 if piece else 1.0), 0.0, 1.0)
-        H, dH, ddH = _basis(tau)
-        cols = [p0, h * m0, p1, h * m1]
-        q = sum(c @ ca.DM(H[k]).T if isinstance(c, (ca.MX, ca.SX)) else np.outer(c, H[k]) for k, c in enumerate(cols))
-        v = sum(c @ ca.DM(dH[k]).T if isinstance(c, (ca.MX, ca.SX)) else np.outer(c, dH[k])
-                for k, c in enumerate(cols)) / h
-        a = sum(c @ ca.DM(ddH[k]).T if isinstance(c, (ca.MX, ca.SX)) else np.outer(c, ddH[k])
-                for k, c in enumerate(cols)) / h**2
-        out.append((idx, q, v, a))
+        tau = 2 * s[idx] - (0.0 if piece else 1.0)
+        out.append((idx, *piece_eval(p0, m0, p1, m1, h, tau)))
     return out
 
 
+PARAMS = ("q_i", "v_i", "q_int", "v_int", "q_f", "v_f")
+
+
 class PaperSpline:
-    """The paper's 3-knot cubic splines, constraints on a grid of ``2 * nodes + 1`` points."""
+    """The paper's cubic splines, constraints on a grid of ``2 * nodes + 1`` points per phase."""
 
     name = "spline"
 
     def __init__(self, nodes: int = 30):
         self.M = int(nodes)
 
-    def _check(self, problem):
-        if len(problem.phases) != 1 or problem.phases[0].toe_free:
-            raise InputError("--method spline supports only the flat-foot single-phase gait (A)")
+    # --- structure ----------------------------------------------------------------------------------
+    @staticmethod
+    def _two_phase(problem) -> bool:
+        toe = [ph.toe_free for ph in problem.phases]
+        if toe == [False]:
+            return False
+        if toe == [False, True]:
+            return True
+        raise InputError("--method spline supports gait A (flat) and gait B (flat, then toe) only")
 
+    def _knots(self, problem, var):
+        """Knot states [(q, v)] x 3 and the two pieces [(knot a, knot b, duration, phase index)]."""
+        g = {k: var[f"spline.{k}"] for k in PARAMS if f"spline.{k}" in var}
+        if self._two_phase(problem):
+            Tf, Tr = (var[f"{ph.name}.T"] for ph in problem.phases)
+            knots = [(g["q_i"], g["v_i"]), (g["q_int"], g["v_int"]), (g["q_f"], g["v_f"])]
+            return knots, [(0, 1, Tf, 0), (1, 2, Tr, 1)]
+        T = var[f"{problem.phases[0].name}.T"]
+        h = T / 2
+        vm = (3 * (g["q_f"] - g["q_i"]) / h - g["v_i"] - g["v_f"]) / 4
+        knots = [(g["q_i"], g["v_i"]), (g["q_int"], vm), (g["q_f"], g["v_f"])]
+        return knots, [(0, 1, h, 0), (1, 2, h, 0)]
+
+    def _phase_points(self, problem, var, ip):
+        """q, v, a (15, 2M+1) of phase ``ip`` at its grid points, from the spline."""
+        knots, pieces = self._knots(problem, var)
+        s, _ = simpson(self.M)
+        mine = [p for p in pieces if p[3] == ip]
+        if len(mine) == 1:
+            a, b, h, _ = mine[0]
+            return piece_eval(*knots[a], *knots[b], h, s)
+        parts = [piece_eval(*knots[a], *knots[b], h, 2 * s[idx] - k)
+                 for k, ((a, b, h, _), idx) in enumerate(zip(mine, (np.where(s < 0.5)[0], np.where(s >= 0.5)[0])))]
+        return [ca.horzcat(parts[0][j], parts[1][j]) for j in range(3)]
+
+    # --- declaration --------------------------------------------------------------------------------
     def declare(self, problem, layout) -> None:
-        self._check(problem)
+        two = self._two_phase(problem)
         lim = problem.biped.limits
         lo, hi = lim.lower.copy(), lim.upper.copy()
         vmax = lim.velocity.copy()
-        lo[0] = hi[0] = vmax[0] = 0.0
-        for k in ("q_i", "q_int", "q_f"):
-            layout.add(f"spline.{k}", (NQ, 1), lo, hi, 0.0, 1.0)
-        for k in ("v_i", "v_f"):
-            layout.add(f"spline.{k}", (NQ, 1), -vmax, vmax, 0.0, 1.0)
-        ph = problem.phases[0]
-        layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
-        amax = np.full(NQ, 2000.0)
-        amax[0] = 0.0
-        zlo, zhi = np.concatenate([lo, -vmax, -amax]), np.concatenate([hi, vmax, amax])
+        flat_lo, flat_hi, flat_v = lo.copy(), hi.copy(), vmax.copy()
+        flat_lo[0] = flat_hi[0] = flat_v[0] = 0.0
+        for k in ("q_i", "q_int"):
+            layout.add(f"spline.{k}", (NQ, 1), flat_lo, flat_hi, 0.0, 1.0)
+        layout.add("spline.v_i", (NQ, 1), -flat_v, flat_v, 0.0, 1.0)
+        if two:
+            layout.add("spline.v_int", (NQ, 1), -flat_v, flat_v, 0.0, 1.0)
+            layout.add("spline.q_f", (NQ, 1), lo, hi, 0.0, 1.0)
+            layout.add("spline.v_f", (NQ, 1), -vmax, vmax, 0.0, 1.0)
+        else:
+            layout.add("spline.q_f", (NQ, 1), flat_lo, flat_hi, 0.0, 1.0)
+            layout.add("spline.v_f", (NQ, 1), -flat_v, flat_v, 0.0, 1.0)
         scale = np.concatenate([np.ones(NQ), np.ones(NQ), np.full(NQ, 10.0)])
-        layout.add(f"{ph.name}.z", (3 * NQ, 2 * self.M + 1), zlo, zhi, 0.0, scale)
+        for ph in problem.phases:
+            layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
+            amax = np.full(NQ, 2000.0)
+            plo, phi, pv = (lo, hi, vmax) if ph.toe_free else (flat_lo, flat_hi, flat_v)
+            if not ph.toe_free:
+                amax[0] = 0.0
+            zlo, zhi = np.concatenate([plo, -pv, -amax]), np.concatenate([phi, pv, amax])
+            zlo = np.tile(zlo[:, None], 2 * self.M + 1)
+            if ph.toe_free:
+                zlo[0, 0] = -np.inf  # heel-off: q0 = 0 by the spline (HermiteSimpson.inequalities)
+            layout.add(f"{ph.name}.z", (3 * NQ, 2 * self.M + 1), zlo, zhi, 0.0, scale)
 
-    def _params(self, problem, var):
-        return [var[f"spline.{k}"] for k in ("q_i", "v_i", "q_int", "q_f", "v_f")] + [var[f"{problem.phases[0].name}.T"]]
-
-    def _spline_points(self, problem, var):
-        qi, vi, qm, qf, vf, T = self._params(problem, var)
-        s, _ = simpson(self.M)
-        parts = spline_eval(qi, vi, qm, qf, vf, T, s)
-        return [ca.horzcat(*[p[k] for p in parts]) for k in (1, 2, 3)]
-
+    # --- symbolic views -----------------------------------------------------------------------------
     def samples(self, problem, var) -> list[PhaseSamples]:
-        name = problem.phases[0].name
-        z = var[f"{name}.z"]
         s, w = simpson(self.M)
-        return [PhaseSamples(name, z[:NQ, :], z[NQ:2 * NQ, :], z[2 * NQ:, :], s, w, var[f"{name}.T"],
-                             z_block=f"{name}.z")]
+        out = []
+        for ph in problem.phases:
+            z = var[f"{ph.name}.z"]
+            out.append(PhaseSamples(ph.name, z[:NQ, :], z[NQ:2 * NQ, :], z[2 * NQ:, :], s, w, var[f"{ph.name}.T"],
+                                    z_block=f"{ph.name}.z"))
+        return out
 
     def boundary(self, problem, var) -> Boundary:
-        qi, vi, _, qf, vf, _ = self._params(problem, var)
-        return Boundary(qi, vi, qf, vf)
+        knots, _ = self._knots(problem, var)
+        return Boundary(*knots[0], *knots[2])
 
     def equalities(self, problem, var):
-        z = var[f"{problem.phases[0].name}.z"]
-        Q, V, A = self._spline_points(problem, var)
-        rows = slice(1, NQ)  # the toe rows are fixed to zero
-        return [("spline.lift_q", ca.vec(z[rows, :] - Q[rows, :]), 0.01),
-                ("spline.lift_v", ca.vec(z[NQ + 1:2 * NQ, :] - V[rows, :]), 0.01),
-                ("spline.lift_a", ca.vec(z[2 * NQ + 1:, :] - A[rows, :]), 0.1)]
+        eqs = []
+        for ip, ph in enumerate(problem.phases):
+            z = var[f"{ph.name}.z"]
+            Q, V, A = self._phase_points(problem, var, ip)
+            r0 = 0 if ph.toe_free else 1  # in a flat phase the toe rows are fixed to zero
+            rows = slice(r0, NQ)
+            eqs += [(f"{ph.name}.lift_q", ca.vec(z[r0:NQ, :] - Q[rows, :]), 0.01),
+                    (f"{ph.name}.lift_v", ca.vec(z[NQ + r0:2 * NQ, :] - V[rows, :]), 0.01),
+                    (f"{ph.name}.lift_a", ca.vec(z[2 * NQ + r0:, :] - A[rows, :]), 0.1)]
+        return eqs
 
     def inequalities(self, problem, var):
         """Angle and speed limits for all t through the Bezier hulls of each cubic piece (see
         :meth:`gaitopt.transcription.hermite_simpson.HermiteSimpson.inequalities`)."""
-        qi, vi, qm, qf, vf, T = self._params(problem, var)
-        h = T / 2
-        vmid = (3 * (qf - qi) / h - vi - vf) / 4
+        knots, pieces = self._knots(problem, var)
         lim = problem.biped.limits
-        r = slice(1, NQ)
         out = []
-        for name, (p0, m0, p1, m1) in (("first", (qi, vi, qm, vmid)), ("second", (qm, vmid, qf, vf))):
+        for k, (a, b, h, ip) in enumerate(pieces):
+            (p0, m0), (p1, m1) = knots[a], knots[b]
+            r = slice(0 if problem.phases[ip].toe_free else 1, NQ)
             a0 = (-6 * p0 + 6 * p1 - 4 * h * m0 - 2 * h * m1) / h**2  # qddot at the piece's start
             for tag, e in (("q_in", p0 + h / 3 * m0), ("q_out", p1 - h / 3 * m1)):
-                out.append((f"spline.{name}.hull_{tag}", e[r], lim.lower[1:], lim.upper[1:], 1.0))
+                lo = lim.lower[r].copy()
+                if tag == "q_in" and problem.phases[ip].toe_free:
+                    lo[0] = -np.inf  # q0 + h/3 v0 = 0 at heel-off, identically
+                out.append((f"spline.piece{k}.hull_{tag}", e[r], lo, lim.upper[r], 1.0))
             # v is quadratic on the piece: control points m0, m0 + h a0 / 2, m1
-            out.append((f"spline.{name}.hull_v", (m0 + h / 2 * a0)[r], -lim.velocity[1:], lim.velocity[1:],
-                        lim.velocity[1:]))
+            out.append((f"spline.piece{k}.hull_v", (m0 + h / 2 * a0)[r], -lim.velocity[r], lim.velocity[r],
+                        lim.velocity[r]))
         return out
 
+    # --- numeric ------------------------------------------------------------------------------------
     def trajectory(self, problem, values) -> Trajectory:
-        qi, vi, qm, qf, vf = (values[f"spline.{k}"].ravel() for k in ("q_i", "v_i", "q_int", "q_f", "v_f"))
-        name = problem.phases[0].name
-        T = float(values[f"{name}.T"].ravel()[0])
+        vals = {k: np.asarray(v, dtype=float).reshape(-1, 1) if v.size > 1 else float(np.ravel(v)[0])
+                for k, v in values.items() if k.startswith("spline.") or k.endswith(".T")}
+        knots, pieces = self._knots(problem, vals)
+        knots = [(np.ravel(q), np.ravel(v)) for q, v in knots]
+        hs = [float(h) for _, _, h, _ in pieces]
+        edges = np.cumsum([0.0] + hs)
+        durations = {ph.name: float(vals[f"{ph.name}.T"]) for ph in problem.phases}
 
         def sampler(t):
-            s = np.clip(np.asarray(t) / T, 0, 1)
-            q, v, a = np.zeros((3, len(s), NQ))
-            for idx, qq, vv, aa in spline_eval(qi, vi, qm, qf, vf, T, s):
-                q[idx], v[idx], a[idx] = qq.T, vv.T, aa.T
+            t = np.asarray(t, dtype=float)
+            q, v, a = np.zeros((3, len(t), NQ))
+            which = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(pieces) - 1)
+            for k, (ka, kb, _, _) in enumerate(pieces):
+                idx = np.where(which == k)[0]
+                if idx.size:
+                    qq, vv, aa = piece_eval(*knots[ka], *knots[kb], hs[k], (t[idx] - edges[k]) / hs[k])
+                    q[idx], v[idx], a[idx] = qq.T, vv.T, aa.T
             return q, v, a
 
-        return Trajectory({name: T}, sampler, np.linspace(0.0, T, self.M + 1))
+        t0, nodes = 0.0, []
+        for ph in problem.phases:
+            nodes.append(t0 + np.linspace(0.0, durations[ph.name], self.M + 1))
+            t0 += durations[ph.name]
+        return Trajectory(durations, sampler, np.concatenate(nodes))
 
     def guess_from(self, problem, layout, trajectory: Trajectory, values: dict) -> None:
-        """The spline through ``trajectory``'s ends and midpoint, and the grid samples of that spline
-        (not of ``trajectory``), so that the lifting equalities hold at the initial guess."""
-        T = trajectory.T
-        q, v, _ = trajectory.sample(np.array([0.0, T / 2, T]))
-        name = problem.phases[0].name
+        """The spline through ``trajectory``'s states at its ends and at the middle knot (gait A: T/2;
+        gait B: the end of the flat subphase), and the grid samples of that spline (not of
+        ``trajectory``), so that the lifting equalities hold at the initial guess."""
+        names = problem.phase_names()
+        durs = [trajectory.durations.get(n, trajectory.T / len(names)) for n in names]
+        T = float(sum(durs))
+        t_mid = durs[0] if self._two_phase(problem) else T / 2
+        q, v, _ = trajectory.sample(np.array([0.0, t_mid, T]))
         params = {"spline.q_i": q[0], "spline.v_i": v[0], "spline.q_int": q[1], "spline.q_f": q[2],
-                  "spline.v_f": v[2], f"{name}.T": np.array([T])}
+                  "spline.v_f": v[2]}
+        if "spline.v_int" in layout:
+            params["spline.v_int"] = v[1]
+        for n, d in zip(names, durs):
+            params[f"{n}.T"] = np.array([d])
         for k, val in params.items():  # within the bounds, as Ipopt will start
             params[k] = layout.clipped(k, val)
             layout.set_initial(k, params[k])
-        q, v, a = self.trajectory(problem, params).sample(T * simpson(self.M)[0])
-        layout.set_initial(f"{name}.z", np.hstack([q, v, a]).T)
+        own = self.trajectory(problem, params)
+        s = simpson(self.M)[0]
+        t0 = 0.0
+        for n in names:
+            d = own.durations[n]
+            qq, vv, aa = own.sample(t0 + d * s)
+            layout.set_initial(f"{n}.z", np.hstack([qq, vv, aa]).T)
+            t0 += d

@@ -14,10 +14,11 @@ optimum (gaitopt.verify, Pinocchio on a 4x finer grid), one row per method:
     dt-cold      dt from the first guess with Ipopt's default start options (no spline stage).
 
 Columns: build s, solve s and iterations (SLSQP or Ipopt) summed over the method's stages (the dt
-pipeline: spline + dt; each stage is in the JSON rows' "stages"), function evaluations (SLSQP: model evaluations, each the cost
-and all constraints, finite differences included; Ipopt: evaluations of the objective, when the
-NLP result carries Ipopt's counters), cost (N^2.m.s, recomputed by the verification), verified, and the
-pipeline's wall time from the first guess to the verified optimum, every stage included. Then, per
+pipeline: spline + dt; each stage is in the JSON rows' "stages"); the pipeline's wall time from the
+first guess to the verified optimum, every stage included, and its CPU time (this process and gcc:
+steadier than wall time on a shared machine); function evaluations (SLSQP: model evaluations, each the
+cost and all constraints, finite differences included; Ipopt: objective evaluations, when the NLP
+result carries Ipopt's counters); cost (N^2.m.s, recomputed by the verification); verified. Then, per
 gait, Ipopt's timing statistics of one warm-started dt solve per iteration (interpreted and compiled).
 
 With --compile, dt warm-started at 2N, three times each with interpreted and compiled derivatives,
@@ -46,6 +47,13 @@ COLD_START = {"ipopt.mu_init": 0.1, "ipopt.bound_push": 0.01, "ipopt.bound_frac"
 TIMERS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its waited-for children (gcc), user + system: on a shared machine
+    more stable than wall time."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def _row(gait, method, build, solve, iters, evals, cost, verified, pipeline, **extra) -> dict:
     return dict(gait=gait, method=method, build_s=build, solve_s=solve, pipeline_s=pipeline, iterations=iters,
                 evaluations=evals, cost=cost, verified=bool(verified), **extra)
@@ -57,14 +65,14 @@ def _ipopt_evals(stages):
 
 
 def _timed_solve(gait, label, prob, **kw) -> tuple[dict, object]:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu()
     out = solve_gait(prob, **kw)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, _cpu() - c0
     fin = out.final
     row = _row(gait, label, sum(st.build_time for st in out.stages), sum(st.result.wall_time for st in out.stages),
                sum(st.result.iterations for st in out.stages), _ipopt_evals(out.stages), out.report.cost,
                out.status == "optimal", wall,
-               cost_nlp=fin.result.cost, status=out.status, stages=[st.stats() for st in out.stages])
+               cost_nlp=fin.result.cost, status=out.status, pipeline_cpu_s=cpu, stages=[st.stats() for st in out.stages])
     return row, out
 
 
@@ -75,11 +83,14 @@ def _paper(gait, prob, nodes, max_iter, budget) -> tuple[dict, object]:
         print(f"  [paper, gait {gait}] iteration {it:5d}  {wall:8.1f} s  cost {cost:12.3f}  "
               f"max violation {viol:.2e}", flush=True)
 
+    c0 = _cpu()
     out = paper_way.run(prob, nodes, max_iter=max_iter, time_budget=budget, record_every=100, progress=progress)
+    cpu = _cpu() - c0
     r = out.result
     row = _row(gait, "paper", out.nlp.build_time, r.wall_time, r.iterations, r.evaluations, out.report.cost,
                out.status == "optimal", out.pipeline_time, cost_nlp=r.cost, status=out.status,
-               slsqp_status=r.status, max_violation=r.max_scaled_violation, unknowns=out.nlp.params.size)
+               slsqp_status=r.status, max_violation=r.max_scaled_violation, unknowns=out.nlp.params.size,
+               pipeline_cpu_s=cpu, model_s=getattr(r, "model_time", None), history=r.history)
     return row, out
 
 
@@ -93,31 +104,33 @@ def side_by_side(gait, prob, nodes, spline_nodes, paper: bool, max_iter, budget)
     rows.append(_timed_solve(gait, "dt-compiled", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes,
                              compile=True)[0])
 
-    t0 = time.perf_counter()  # dt-cold: the pipeline's dt stage from the first guess, Ipopt's default start
+    t0, c0 = time.perf_counter(), _cpu()  # dt-cold: the pipeline's dt stage from the first guess, Ipopt's default start
     first = swing_trajectory(prob)
     cold = solve_gait(prob, method="dt", nodes=nodes, guess=SimpleNamespace(trajectory=first,
                       values=impact_guess(prob, first)), ipopt_options=COLD_START)
     fin = cold.final
     rows.append(_row(gait, "dt-cold", fin.build_time, fin.result.wall_time, fin.result.iterations,
                      _ipopt_evals(cold.stages), cold.report.cost, cold.status == "optimal",
-                     time.perf_counter() - t0, cost_nlp=fin.result.cost, status=cold.status))
+                     time.perf_counter() - t0, cost_nlp=fin.result.cost, status=cold.status,
+                     pipeline_cpu_s=_cpu() - c0))
     return rows, dt_out
 
 
 def print_table(rows) -> None:
-    print(f"\n{'gait':<5}{'method':<13}{'build s':>9}{'solve s':>10}{'pipeline s':>11}{'iter':>7}{'f evals':>9}"
-          f"{'cost':>11}  verified")
+    print(f"\n{'gait':<5}{'method':<13}{'build s':>9}{'solve s':>10}{'pipeline s':>11}{'cpu s':>9}{'iter':>7}"
+          f"{'f evals':>9}{'cost':>11}  verified")
     for r in rows:
         ev = "-" if r["evaluations"] is None else f"{r['evaluations']:d}"
         print(f"{r['gait']:<5}{r['method']:<13}{r['build_s']:9.2f}{r['solve_s']:10.2f}{r['pipeline_s']:11.2f}"
-              f"{r['iterations']:7d}{ev:>9}{r['cost']:11.3f}  {'yes' if r['verified'] else 'no'}"
+              f"{r['pipeline_cpu_s']:9.2f}{r['iterations']:7d}{ev:>9}{r['cost']:11.3f}  {'yes' if r['verified'] else 'no'}"
               f"  ({r.get('status', '')})")
     for gait in dict.fromkeys(r["gait"] for r in rows):
         by = {r["method"]: r for r in rows if r["gait"] == gait}
         if "paper" in by:
             for m in ("dt", "dt-compiled"):
-                print(f"gait {gait}: pipeline time, paper / {m} = {by['paper']['pipeline_s'] / by[m]['pipeline_s']:.1f}x;"
-                      f" cost {m} / paper = {by[m]['cost'] / by['paper']['cost']:.3f}")
+                p, o = by["paper"], by[m]
+                print(f"gait {gait}: pipeline time, paper / {m} = {p['pipeline_s'] / o['pipeline_s']:.1f}x wall, "
+                      f"{p['pipeline_cpu_s'] / o['pipeline_cpu_s']:.1f}x cpu; cost {m} / paper = {o['cost'] / p['cost']:.3f}")
 
 
 def breakdown(gait, prob, dt_out, nodes) -> list[dict]:

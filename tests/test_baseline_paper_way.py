@@ -72,4 +72,5 @@ def test_slsqp_reduces_cost_and_violation(tiny):
     assert res.evaluations > 10 * n_free  # forward differences: n model evaluations per gradient
     assert res.cost < 0.5 * cost0
     assert res.max_scaled_violation < 0.5 * viol0
+    assert 0.0 < res.model_time < res.wall_time
     assert res.values["impact.V_plus"].shape == (20, 1)

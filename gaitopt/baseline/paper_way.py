@@ -144,6 +144,7 @@ class PaperWayResult:
     iterations: int
     evaluations: int  # distinct model evaluations (f and g together)
     wall_time: float
+    model_time: float  # s of wall_time spent evaluating the model (the rest: SLSQP's QP, scipy)
     max_scaled_violation: float
     history: list = field(default_factory=list, repr=False)  # (iteration, wall s, cost, violation)
 
@@ -164,7 +165,7 @@ def solve(nlp: PaperWayNLP, p0=None, max_iter: int = 2000, time_budget: float = 
     lbx, ubx = nlp.params.bounds()
     p0 = np.clip(p0, lbx, ubx)
     cache: OrderedDict = OrderedDict()
-    count = [0]
+    count, spent = [0], [0.0]
     size = 4 * (nlp.params.size + 4)
 
     def model(p):
@@ -172,8 +173,10 @@ def solve(nlp: PaperWayNLP, p0=None, max_iter: int = 2000, time_budget: float = 
         hit = cache.get(key)
         if hit is None:
             count[0] += 1
+            t = time.perf_counter()
             f, ce, ci = nlp.model(p)
             hit = (float(f), np.array(ce).ravel(), np.array(ci).ravel())
+            spent[0] += time.perf_counter() - t
             cache[key] = hit
             if len(cache) > size:
                 cache.popitem(last=False)
@@ -205,7 +208,7 @@ def solve(nlp: PaperWayNLP, p0=None, max_iter: int = 2000, time_budget: float = 
     if wall > time_budget and res.status != 0:
         status = f"time budget of {time_budget:.0f} s reached ({status})"
     return PaperWayResult(nlp.values(p), p, cost, terms, bool(res.status == 0), status, int(res.nit),
-                          count[0], wall, viol, history)
+                          count[0], wall, spent[0], viol, history)
 
 
 @dataclass

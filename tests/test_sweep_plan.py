@@ -22,6 +22,7 @@ def test_parse_speeds_range_includes_the_top_and_rounds():
     assert parse_speeds("0.2:2.4:0.1") == [round(0.2 + 0.1 * i, 4) for i in range(23)]
     assert parse_speeds("0.4:1.6:0.4") == [0.4, 0.8, 1.2, 1.6]
     assert parse_speeds("1.2, 0.4,0.8") == [0.4, 0.8, 1.2]
+    assert parse_speeds("0.2:0.4:0.1,0.3,1.5") == [0.2, 0.3, 0.4, 1.5]
 
 
 @pytest.mark.parametrize("text", ["a:b:c", "0.2:1:0", "-1,2", "", "0.5:0.2:0.1"])

@@ -20,7 +20,7 @@ def add_parser(subparsers) -> None:
                                           "row and one JSON per point (a rerun completes an interrupted sweep).")
     p.add_argument("--gaits", nargs="+", default=["A", "B", "B-impactless"], metavar="GAIT",
                    help=f"sweep gaits ({', '.join(GAIT_VARIANTS)}; default all three, in this order)")
-    p.add_argument("--speeds", default="0.2:2.4:0.1", help="LO:HI:STEP (HI included) or v1,v2,... m/s")
+    p.add_argument("--speeds", default="0.2:2.4:0.1", help="m/s: comma-separated speeds and LO:HI:STEP ranges (HI included), e.g. 0.2:2.4:0.1,2.8")
     p.add_argument("--robot", default=None, metavar="PATH", help="robot parameter file (default: the default robot)")
     p.add_argument("--out", default=None, help="sweep directory (default results/sweep; created)")
     p.add_argument("--workers", type=str, default=None,

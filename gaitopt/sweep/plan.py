@@ -32,19 +32,22 @@ class Request:
 
 
 def parse_speeds(text: str) -> list[float]:
-    """``"LO:HI:STEP"`` (HI included) or ``"v1,v2,..."`` -> sorted speeds in m/s, rounded to 0.1 mm/s."""
-    text = str(text).strip()
+    """Comma-separated items, each a speed or ``LO:HI:STEP`` (HI included), e.g. ``"0.2:2.4:0.1,2.8,3.2"``
+    -> sorted distinct speeds in m/s, rounded to 0.1 mm/s."""
+    speeds = []
     try:
-        if ":" in text:
-            lo, hi, step = (float(x) for x in text.split(":"))
-            if not step > 0:
-                raise InputError(f"--speeds step must be > 0, got {text!r}")
-            n = int(round((hi - lo) / step))
-            if n < 0 or lo + n * step > hi + 1e-9 * max(1.0, hi):
+        for item in str(text).split(","):
+            item = item.strip()
+            if not item:
+                continue
+            if ":" in item:
+                lo, hi, step = (float(x) for x in item.split(":"))
+                if not step > 0 or hi < lo:
+                    raise InputError(f"--speeds range {item!r} needs LO <= HI and STEP > 0")
                 n = int((hi - lo) / step + 1e-9)
-            speeds = [round(lo + i * step, 4) for i in range(n + 1)]
-        else:
-            speeds = [round(float(x), 4) for x in text.split(",") if x.strip()]
+                speeds += [round(lo + i * step, 4) for i in range(n + 1)]
+            else:
+                speeds.append(round(float(item), 4))
     except ValueError:
         raise InputError(f"--speeds must be LO:HI:STEP or a comma-separated list of m/s, got {text!r}") from None
     if not speeds or any(not (v > 0) for v in speeds):

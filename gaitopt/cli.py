@@ -24,6 +24,7 @@ SUBCOMMANDS: list[str] = [
     "gaitopt.cli:add_model_parser",
     "gaitopt.solve.cli:add_parser",
     "gaitopt.plot.cli:add_parser",
+    "gaitopt.plot.cli:add_animate_parser",
     "gaitopt.sweep.cli:add_parser",
 ]
 

@@ -1,6 +1,8 @@
-"""``gaitopt plot RESULT.json [--out DIR]``: the paper's Figs. 4-8 of a saved result, as PNG and PDF.
+"""``gaitopt plot RESULT.json [RESULT.json ...] [--out DIR]``: the paper's Figs. 4-8 of a saved result,
+as PNG and PDF, or Figs. 7 and 8 of several results overlaid; ``gaitopt animate RESULT.json``: a 3-D
+animation of the walk (GIF, or MP4 with ffmpeg).
 
-This module stays cheap to import; matplotlib and pinocchio are imported by the handler.
+This module stays cheap to import; matplotlib and pinocchio are imported by the handlers.
 """
 
 from __future__ import annotations
@@ -18,19 +20,51 @@ FIGURES = {
     "torques": ("gaitopt.plot.joints", "plot_torques"),
     "angles": ("gaitopt.plot.joints", "plot_angles"),
 }
+#: figures of several results overlaid: kind -> (module, function(results, models)); files are
+#: ``<stem 1>_vs_<stem 2>[_vs_...]_<kind>.png`` and ``.pdf``
+COMPARE_FIGURES = {
+    "torques": ("gaitopt.plot.compare", "plot_torques_compare"),
+    "angles": ("gaitopt.plot.compare", "plot_angles_compare"),
+}
 
 
 def add_parser(subparsers) -> None:
     """Register ``gaitopt plot``."""
     p = subparsers.add_parser(
-        "plot", help="draw the figures of a result file (PNG + PDF)",
+        "plot", help="draw the figures of a result file, or overlay several (PNG + PDF)",
         description="Draw the stick diagram, ground reaction force, ZMP, joint torques and joint angles "
-                    "of a result file written by `gaitopt solve` (no re-solve). Writes "
-                    "<stem>_{" + ",".join(FIGURES) + "}.png and .pdf.")
-    p.add_argument("path", metavar="PATH", help="result JSON file")
+                    "of a result file written by `gaitopt solve` (no re-solve): "
+                    "<stem>_{" + ",".join(FIGURES) + "}.png and .pdf. With several files, overlay their "
+                    "joint torques and angles against the normalised step time (the paper's Figs. 7 and "
+                    "8): <stem1>_vs_<stem2>_{" + ",".join(COMPARE_FIGURES) + "}.png and .pdf.")
+    p.add_argument("path", metavar="PATH", nargs="+", help="result JSON file(s)")
     p.add_argument("--out", metavar="DIR", default=None,
-                   help="output directory, created if missing (default: the directory of PATH)")
+                   help="output directory, created if missing (default: the directory of the first PATH)")
     p.set_defaults(handler=_run_plot)
+
+
+def add_animate_parser(subparsers) -> None:
+    """Register ``gaitopt animate``."""
+    p = subparsers.add_parser(
+        "animate", help="3-D animation of several steps of a result (GIF, or MP4 with ffmpeg)",
+        description="Animate a stick figure of the robot walking several steps of a result file: the "
+                    "steps chained by the relabeling (each the mirror image of the last), a fixed camera, "
+                    "the ground with every footprint; the stance leg blue, the swing leg orange.")
+    p.add_argument("path", metavar="PATH", help="result JSON file")
+    p.add_argument("--steps", type=int, default=4, help="number of steps (default: 4)")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="output .gif or .mp4 (MP4 needs ffmpeg; default: <stem>_walk.gif beside PATH)")
+    p.add_argument("--fps", type=float, default=20.0, help="frames per second of playback (default: 20)")
+    p.add_argument("--slowdown", type=float, default=None,
+                   help="playback this many times slower than real time (default: one step in 2 s)")
+    p.set_defaults(handler=_run_animate)
+
+
+def _run_animate(args: argparse.Namespace) -> int:
+    from gaitopt.plot.animate import make_animation
+
+    print(make_animation(args.path, args.out, steps=args.steps, fps=args.fps, slowdown=args.slowdown))
+    return 0
 
 
 def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
@@ -41,20 +75,41 @@ def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> 
     none: each is rendered to a temporary file, and they are renamed together at the end (an error or
     an interrupt before that leaves no new figure, and no temporary file).
     """
-    import importlib
+    res, model = _load(result_path)
+    return _write_figures(out_dir, res.path.parent, res.stem, FIGURES, (res, model))
 
-    from gaitopt.io import commit_all, discard_all, prove_writable
+
+def make_comparison(result_paths, out_dir: str | Path | None = None) -> list[Path]:
+    """Overlay the joint torques and angles of several results (:data:`COMPARE_FIGURES`), written to
+    ``out_dir`` (default: the directory of the first) all or none, after validating every file as
+    :func:`make_figures` does."""
+    loaded = [_load(p) for p in result_paths]
+    results, models = [r for r, _ in loaded], [m for _, m in loaded]
+    stem = "_vs_".join(r.stem for r in results)
+    return _write_figures(out_dir, results[0].path.parent, stem, COMPARE_FIGURES, (results, models))
+
+
+def _load(result_path):
     from gaitopt.plot.kinematics import load_plot_model
     from gaitopt.plot.result import load_result
-    from gaitopt.plot.save import stage_figure
 
     res = load_result(result_path)
     model = load_plot_model(res.urdf)
     if res.joint_names is not None and tuple(res.joint_names) != model.joint_names:
         raise InputError(f"{res.path}: model.joint_names do not match the joints of {model.urdf}")
+    return res, model
+
+
+def _write_figures(out_dir, default_dir: Path, stem: str, figures: dict, args: tuple) -> list[Path]:
+    """Draw each of ``figures`` with ``args`` into ``<out>/<stem>_<kind>.png|pdf``, all or none."""
+    import importlib
+
+    from gaitopt.io import commit_all, discard_all, prove_writable
+    from gaitopt.plot.save import stage_figure
+
     if out_dir is not None and not str(out_dir).strip():  # Path("") would be the current directory
         raise InputError(f"output directory is empty: {str(out_dir)!r}")
-    out = Path(out_dir) if out_dir is not None else res.path.parent
+    out = Path(out_dir) if out_dir is not None else default_dir
     if out.exists() and not out.is_dir():
         raise InputError(f"output path is not a directory: {out}")
     created = [d for d in (out, *out.parents) if not d.exists()]  # deepest first
@@ -66,10 +121,10 @@ def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> 
     # all or none: render every figure to temporary files, then rename them all together
     staged = []
     try:
-        prove_writable(out / f"{res.stem}_{next(iter(FIGURES))}.png")
-        for kind, (module, func) in FIGURES.items():
-            fig = getattr(importlib.import_module(module), func)(res, model)
-            staged += stage_figure(fig, out, f"{res.stem}_{kind}")
+        prove_writable(out / f"{stem}_{next(iter(figures))}.png")
+        for kind, (module, func) in figures.items():
+            fig = getattr(importlib.import_module(module), func)(*args)
+            staged += stage_figure(fig, out, f"{stem}_{kind}")
     except BaseException:
         discard_all(staged)
         for d in created:  # the directories this call made, if still empty
@@ -82,6 +137,8 @@ def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> 
 
 
 def _run_plot(args: argparse.Namespace) -> int:
-    for p in make_figures(args.path, args.out):
+    paths = args.path
+    written = make_figures(paths[0], args.out) if len(paths) == 1 else make_comparison(paths, args.out)
+    for p in written:
         print(p)
     return 0

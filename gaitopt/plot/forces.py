@@ -14,7 +14,7 @@ def plot_forces(res: Result, model: PlotModel):
     friction ratio |F_t| / F_z that the Coulomb cone bounds."""
     t, f = res.t, res.wrench[:, :3]
     mg = model.mass * model.gravity
-    bounds = res.phase_boundaries()
+    bounds, spans = res.phase_boundaries(), res.toe_spans()
 
     fig = new_figure(9.0, 6.5)
     ax, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2.0, 1.0]})
@@ -26,7 +26,7 @@ def plot_forces(res: Result, model: PlotModel):
     mean = float(np.sum(0.5 * (f[1:, 2] + f[:-1, 2]) * np.diff(t)) / span) if span > 0 else float(np.mean(f[:, 2]))
     ax.axhline(mean, color="tab:blue", ls="--", lw=0.8, alpha=0.7, label=f"mean $F_z$ = {mean:.1f} N")
     ax.axhline(0.0, color="0.5", lw=0.6)
-    mark_phases(ax, bounds, label=True)
+    mark_phases(ax, bounds, label=True, toe_spans=spans)
     ax.set_ylabel("ground reaction force (N)")
     ax.set_title(f"Ground reaction force on the stance foot \u2014 {res.title()}")
     ax.legend(fontsize=8, loc="center right", framealpha=0.85)
@@ -42,7 +42,7 @@ def plot_forces(res: Result, model: PlotModel):
     if np.any(np.isfinite(ratio)):
         ax2.set_title(f"required friction: max {np.nanmax(ratio):.3f}", fontsize=9)
     ax2.set_ylim(bottom=0.0)
-    mark_phases(ax2, bounds)
+    mark_phases(ax2, bounds, toe_spans=spans)
     ax2.set_xlabel("time (s)")
     ax2.set_ylabel("friction ratio (-)")
     ax2.legend(fontsize=8, loc="upper left", framealpha=0.85)

@@ -31,12 +31,12 @@ def _grid(fig, rows: int):
     return axs
 
 
-def _panel(ax, t, y, lo, hi, bounds, name, unit, index, symbol="q", show_limits=True):
+def _panel(ax, t, y, lo, hi, res, name, unit, index, symbol="q", show_limits=True):
     ax.plot(t, y, color="tab:blue", lw=1.4)
     if show_limits:
         ax.axhline(lo, **LIMIT_STYLE)
         ax.axhline(hi, **LIMIT_STYLE)
-    mark_phases(ax, bounds)
+    mark_phases(ax, res.phase_boundaries(), toe_spans=res.toe_spans())
     ax.set_title(f"${symbol}_{{{index}}}$ {_pretty(name)}", fontsize=9, loc="left")
     ax.set_ylabel(unit, fontsize=8)
     ax.tick_params(labelsize=7.5)
@@ -45,13 +45,15 @@ def _panel(ax, t, y, lo, hi, bounds, name, unit, index, symbol="q", show_limits=
 
 def _legend(fig, bounds, what: str):
     from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     handles = [Line2D([], [], color="tab:blue", lw=1.4, label=what),
                Line2D([], [], label="limits", **LIMIT_STYLE)]
     if bounds:
-        from gaitopt.plot.save import PHASE_STYLE
+        from gaitopt.plot.save import PHASE_STYLE, TOE_SPAN_STYLE
 
         handles.append(Line2D([], [], label="flat \u2192 toe", **PHASE_STYLE))
+        handles.append(Patch(label="toe subphase", **{**TOE_SPAN_STYLE, "alpha": 0.25}))
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=9)
 
 
@@ -66,7 +68,7 @@ def plot_torques(res: Result, model: PlotModel):
             j = JOINT_NAMES.index(name)
             lim, y = model.torque[j], res.tau[:, j]
             ax = axs[r, c]
-            _panel(ax, t, y, -lim, lim, bounds, name, "torque (N·m)", j, symbol="\\tau")
+            _panel(ax, t, y, -lim, lim, res, name, "torque (N·m)", j, symbol="\\tau")
             peak = float(np.max(np.abs(y)))
             ax.set_title(f"peak {peak:.1f} N·m = {100 * peak / lim:.0f}% of ±{lim:g}" if lim > 0
                          else f"peak {peak:.1f} N·m", fontsize=8, loc="right", color="0.3")
@@ -85,8 +87,8 @@ def plot_angles(res: Result, model: PlotModel):
     for r, kind in enumerate(LEG_JOINTS):
         for c, side in enumerate(("st", "sw")):
             j = JOINT_NAMES.index(f"{side}_{kind}")
-            _panel(axs[r, c], t, q[:, j], lo[j], hi[j], bounds, JOINT_NAMES[j], "angle (deg)", j)
-    _panel(axs[-1, 0], t, q[:, 0], lo[0], hi[0], bounds, "toe", "angle (deg)", 0)
+            _panel(axs[r, c], t, q[:, j], lo[j], hi[j], res, JOINT_NAMES[j], "angle (deg)", j)
+    _panel(axs[-1, 0], t, q[:, 0], lo[0], hi[0], res, "toe", "angle (deg)", 0)
     ax = axs[-1, 1]  # gait summary in the spare cell
     ax.axis("off")
     ax.set_xlabel("")
@@ -95,6 +97,8 @@ def plot_angles(res: Result, model: PlotModel):
         lines.append("durations: " + ", ".join(f"{k} {v:.3f} s" for k, v in res.durations.items()))
     if res.step_width is not None:
         lines.append(f"step width {res.step_width:.3f} m")
+    if res.toe_angle_deg is not None and np.any(res.phase == "toe"):
+        lines.append(f"final toe angle {res.toe_angle_deg:.1f} deg")
     if res.status is not None:
         lines.append(f"status: {res.status}" + (f" ({res.method})" if res.method else ""))
     ax.text(0.02, 0.9, "\n".join(lines), transform=ax.transAxes, va="top", fontsize=8.5)

@@ -46,6 +46,9 @@ class Result:
     cost: float | None = None
     status: str | None = None
     method: str | None = None
+    impactless: bool = False  #: ``options.impactless`` (the swing foot lands at rest: no impulse)
+    toe_angle_deg: float | None = None  #: final toe angle q0 (deg), gait B
+    params: str | None = None  #: ``model.params``: the parameter file (relative to the repo root)
 
     @property
     def n(self) -> int:
@@ -69,9 +72,39 @@ class Result:
             out.append(tb if tb is not None and a - 1e-9 <= tb <= b + 1e-9 else 0.5 * (a + b))
         return out
 
+    def toe_spans(self) -> list[tuple[float, float]]:
+        """(start, end) times (s) of each run of "toe" samples; a run starts at its phase boundary
+        (:meth:`phase_boundaries`) when it follows a flat run, at its first sample otherwise."""
+        toe = self.phase == "toe"
+        if not np.any(toe):
+            return []
+        change = np.flatnonzero(self.phase[1:] != self.phase[:-1]) + 1
+        bounds = dict(zip(change.tolist(), self.phase_boundaries()))
+        spans, i = [], 0
+        while i < self.n:
+            if not toe[i]:
+                i += 1
+                continue
+            j = i
+            while j + 1 < self.n and toe[j + 1]:
+                j += 1
+            end = bounds.get(j + 1, float(self.t[j])) if j + 1 < self.n else float(self.t[j])
+            spans.append((bounds.get(i, float(self.t[i])), end))
+            i = j + 1
+        return spans
+
+    def normalised_time(self) -> np.ndarray:
+        """(t - t_0) / T in [0, 1], T the step duration (Figs. 7 and 8 of several gaits)."""
+        span = float(self.t[-1] - self.t[0])
+        return (self.t - self.t[0]) / span if span > 0 else np.zeros_like(self.t)
+
+    def label(self) -> str:
+        """Short legend entry naming the gait, the variant and the speed: "gait B impactless, 1.00 m/s"."""
+        return f"gait {self.gait}{' impactless' if self.impactless else ''}, {self.speed:.2f} m/s"
+
     def title(self) -> str:
         """A one-line description for figure titles."""
-        parts = [f"gait {self.gait}", f"{self.speed:.2f} m/s"]
+        parts = [f"gait {self.gait}" + (" impactless" if self.impactless else ""), f"{self.speed:.2f} m/s"]
         if self.step_length is not None:
             parts.append(f"step {self.step_length:.3f} m")
         if self.cost is not None:
@@ -163,6 +196,16 @@ def load_result(path: str | Path) -> Result:
     if not isinstance(durations, dict):
         raise InputError(f"{p}: 'durations' must be an object")
     durations = {k: _number(v, f"durations.{k}", p) for k, v in durations.items() if v is not None}
+    options = doc.get("options") or {}
+    if not isinstance(options, dict):
+        raise InputError(f"{p}: 'options' must be an object")
+    impactless = options.get("impactless")
+    impactless = False if impactless is None else impactless
+    if not isinstance(impactless, bool):
+        raise InputError(f"{p}: 'options.impactless' must be true or false, got {impactless!r}")
+    params = model.get("params")
+    if params is not None and (not isinstance(params, str) or not params):
+        raise InputError(f"{p}: 'model.params' must be a non-empty string")
     return Result(
         path=p, gait=gait, speed=speed, urdf=urdf, t=t, phase=np.array(phase, dtype=str),
         q=arrays["q"], tau=arrays["tau"], wrench=arrays["ground_wrench"], zmp=arrays["zmp"],
@@ -172,4 +215,6 @@ def load_result(path: str | Path) -> Result:
         cost=_number(doc.get("cost"), "cost", p, optional=True),
         status=str(doc["status"]) if doc.get("status") is not None else None,
         method=str(doc["method"]) if doc.get("method") is not None else None,
+        impactless=impactless, params=params,
+        toe_angle_deg=_number(doc.get("toe_angle_deg"), "toe_angle_deg", p, optional=True),
     )

@@ -11,6 +11,8 @@ from gaitopt.io import StagedFile, commit_all, discard_all, stage
 FORMATS = ("png", "pdf")
 DPI = 150
 PHASE_STYLE = dict(color="0.35", linestyle=":", linewidth=1.2)
+#: shading of the foot-rotation (toe) subphase on time plots
+TOE_SPAN_STYLE = dict(color="tab:red", alpha=0.08, linewidth=0)
 
 
 def new_figure(width: float, height: float):
@@ -65,7 +67,10 @@ def save_figure(fig, out_dir: Path, name: str) -> list[Path]:
     return commit_all(stage_figure(fig, out_dir, name))
 
 
-def mark_phases(ax, boundaries, label: bool = False) -> None:
-    """Vertical line(s) at the flat -> toe switching time(s)."""
+def mark_phases(ax, boundaries, label: bool = False, toe_spans=()) -> None:
+    """Vertical line(s) at the flat -> toe switching time(s), and the toe subphase(s) ``toe_spans``
+    ((start, end) in the axis' time unit) shaded."""
     for i, tb in enumerate(boundaries):
         ax.axvline(tb, **PHASE_STYLE, label="flat \u2192 toe" if label and i == 0 else None)
+    for i, (a, b) in enumerate(toe_spans):
+        ax.axvspan(a, b, **TOE_SPAN_STYLE, label="toe subphase" if label and i == 0 else None)

@@ -93,7 +93,7 @@ class _Scene:
         lo[2], hi[2] = 0.0, hi[2] + 0.05
 
         self.fig = fig = Figure(figsize=FIGSIZE, dpi=DPI)
-        ax = self.ax = fig.add_axes((0.0, 0.0, 1.0, 0.94), projection="3d")
+        ax = self.ax = fig.add_axes((0.0, 0.04, 1.0, 0.9), projection="3d")
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_zlim(lo[2], hi[2])

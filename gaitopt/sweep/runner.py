@@ -41,12 +41,16 @@ class SweepConfig:
     stop_after: int = 2
     tol: float = 0.0125
     seeds: dict = field(default_factory=dict)  #: gait -> result file its first point starts from
+    compile: bool = False  #: per-point derivatives as compiled C (about 30 s of gcc once, then cached)
 
     def settings(self) -> dict:
         """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun)."""
-        return {"nodes": self.nodes, "starts": self.starts, "robot": self.robot, "options": self.options,
-                "max_iter": self.max_iter, "stop_after": self.stop_after, "tol": self.tol,
-                "seeds": {g: str(p) for g, p in sorted(self.seeds.items())}}
+        out = {"nodes": self.nodes, "starts": self.starts, "robot": self.robot, "options": self.options,
+               "max_iter": self.max_iter, "stop_after": self.stop_after, "tol": self.tol,
+               "seeds": {g: str(p) for g, p in sorted(self.seeds.items())}}
+        if self.compile:
+            out["compile"] = True
+        return out
 
 
 class _InlineExecutor(cf.Executor):
@@ -272,7 +276,8 @@ def _task(cfg: SweepConfig, c: _Chain, st, store) -> StartTask:
         from gaitopt.solve.warm import read_result
 
         guess = normalised(read_result(st.source_file)[0])
-    return StartTask(c.gait, c.request.speed, st, cfg.nodes, cfg.robot, dict(cfg.options), cfg.max_iter, guess)
+    return StartTask(c.gait, c.request.speed, st, cfg.nodes, cfg.robot, dict(cfg.options), cfg.max_iter, guess,
+                     cfg.compile)
 
 
 __all__ = ["SweepConfig", "run_sweep", "make_executor"]

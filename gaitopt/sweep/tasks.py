@@ -70,6 +70,7 @@ class StartTask:
     options: dict = field(default_factory=dict)  #: problem options (clearance, trunk_roll_zero, ...)
     max_iter: int = 1000
     guess: dict | None = field(default=None, repr=False)
+    compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
 
 
 _MODELS: dict = {}  # per worker process: robot path -> (biped, dyn), built once
@@ -122,15 +123,17 @@ def _solve(problem, task: StartTask):
     opts = {"ipopt.max_iter": int(task.max_iter)}
     k = task.start.kind
     if k == "cold":
-        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts)
+        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, compile=task.compile)
     if k == "cold-step":
         d0, T0 = nominal_step(problem.speed)
         d = task.start.step_factor * d0
         first = swing_trajectory(problem, step_length=d, duration=d / problem.speed)
         guess = _Guess(first, impact_guess(problem, first))
-        return solve_gait(problem, "dt", task.nodes, ipopt_options={**COLD_OPTIONS, **opts}, guess=guess)
+        return solve_gait(problem, "dt", task.nodes, ipopt_options={**COLD_OPTIONS, **opts}, guess=guess,
+                          compile=task.compile)
     if k in ("continuation", "cross", "seed"):
-        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, guess=_guess_for(problem, task))
+        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, guess=_guess_for(problem, task),
+                          compile=task.compile)
     raise ValueError(f"unknown start kind {k!r}")
 
 

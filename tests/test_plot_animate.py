@@ -92,6 +92,7 @@ def test_gait_a_walk_has_no_jump_between_steps(tmp_path):
 
     worst = max(float(np.abs(start[n] - end[twin(n)]).max()) for n in POINTS)
     assert worst < TOL
+    assert np.abs(w.world_com(1, w.res.q[0]) - w.world_com(0, w.res.q[-1])).max() < TOL
     # and the swing toe moves forward over the walk (the steps accumulate; they do not restart at 0)
     toes = [w.world_points(k, w.res.q[0])["st_toe"] for k in range(w.steps)]
     assert all(b[0] > a[0] + 0.05 for a, b in zip(toes[:-2], toes[2:]))
@@ -186,3 +187,31 @@ def test_mp4_without_ffmpeg_is_one_line(tmp_path, capsys, monkeypatch):
 
     monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
     _bad(tmp_path, capsys, [str(GAIT_A), "--out", str(tmp_path / "walk.mp4")], "ffmpeg")
+
+
+def test_interrupt_while_rendering_leaves_no_file(tmp_path, capsys, monkeypatch):
+    """An interrupt (Ctrl-C) at the 4th frame: exit 130, no GIF, no temporary file."""
+    from gaitopt.plot import animate
+
+    draw = animate._Scene.draw
+
+    def interrupted(self, i):
+        if i == 3:
+            raise KeyboardInterrupt
+        draw(self, i)
+
+    monkeypatch.setattr(animate._Scene, "draw", interrupted)
+    path = write(tmp_path / "a.json", json.loads(GAIT_A.read_text()))
+    assert cli.main(["animate", str(path), "--steps", "1", "--fps", "4", "--out", str(tmp_path / "w.gif")]) == 130
+    assert capsys.readouterr().err.strip() == "gaitopt: interrupted by SIGINT"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"]
+
+
+@pytest.mark.skipif(__import__("shutil").which("ffmpeg") is None, reason="ffmpeg not installed")
+def test_animate_writes_an_mp4_with_ffmpeg(tmp_path, capsys):
+    path = write(tmp_path / "a.json", json.loads(GAIT_A.read_text()))
+    out = tmp_path / "walk.mp4"
+    assert cli.main(["animate", str(path), "--steps", "1", "--fps", "4", "--out", str(out)]) == 0
+    data = out.read_bytes()
+    assert data[4:8] == b"ftyp" and len(data) > 1000  # an ISO media file
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "walk.mp4"]

@@ -101,7 +101,7 @@ class _Scene:
         ax.computed_zorder = False  # draw in zorder: ground, footprints, robot (mplot3d's sort hides the feet)
         ax.view_init(elev=12, azim=-66)
         ax.set_proj_type("persp", focal_length=0.6)
-        for axis, name in ((ax.xaxis, "x (m)"), (ax.yaxis, "y (m)"), (ax.zaxis, "z (m)")):
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.pane.set_alpha(0.0)
             axis.set_tick_params(labelsize=6, pad=0)
         ax.set_xlabel("x (m)", fontsize=7, labelpad=-4)
@@ -127,15 +127,9 @@ class _Scene:
         self._com_track = [np.array([c[0], c[1], 0.0]) for _, _, c in self.frames]
 
     def _points(self, time: float):
-        import pinocchio as pin
-
-        walk = self.walk
-        k, t = walk.locate(time)
-        q = walk.q_at(t)
-        pts = walk.world_points(k, q)
-        com = pin.centerOfMass(walk.biped.chain, walk._data, q)
-        M = walk.maps[k]
-        return (k, t), pts, M[:3, :3] @ com + M[:3, 3]
+        k, t = self.walk.locate(time)
+        q = self.walk.q_at(t)
+        return (k, t), self.walk.world_points(k, q), self.walk.world_com(k, q)
 
     def draw(self, i: int) -> None:
         (k, t), pts, _ = self.frames[i]

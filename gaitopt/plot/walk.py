@@ -90,6 +90,11 @@ class Walk:
         M = self.maps[k]
         return {n: M[:3, :3] @ x + M[:3, 3] for n, x in self.model_points(q).items()}
 
+    def world_com(self, k: int, q: np.ndarray) -> np.ndarray:
+        """The centre of mass (3,) of step k at q, in the world frame."""
+        M = self.maps[k]
+        return M[:3, :3] @ pin.centerOfMass(self.biped.chain, self._data, np.asarray(q, dtype=float)) + M[:3, 3]
+
     def q_at(self, t: float) -> np.ndarray:
         """The step's configuration at its time t (s from its start), linear between samples."""
         ts, q = self.res.t - self.res.t[0], self.res.q

@@ -6,12 +6,16 @@ optimum at 1 m/s meets the paper's gait A targets (gaitopt/analysis/targets.py).
 
 Each candidate is a Latin-hypercube sample of the ranges below (the trunk mass compensates the leg
 masses, so the total stays 40.75 kg; mu, the stance ankle's torque limits and the toe range stay the
-paper's), solved from several starts, to beat local minima:
+paper's), solved from several starts, to beat local minima. Two reference optima are computed once on
+the base robot, with the full pipeline (first guess, splines, dt): its free gait A optimum and its
+optimum with the step fixed at the paper's 0.39 m (an event constraint). Each candidate's starts are
+then single warm dt stages (a full pipeline per start costs ~3x more):
 
-1. ``default``: the pipeline's own first guess (IK of the double support, paper's splines, then dt);
-2. ``paper-step``: the same problem with the step fixed at the paper's 0.39 m (an event constraint),
-   then released: dt warm-started from that optimum;
-3. ``best``: dt warm-started from the best optimum found so far on another candidate (continuation).
+1. ``base``: from the base robot's free optimum;
+2. ``paper-step``: the candidate's own fixed-step (0.39 m) optimum, warm from the base robot's, then
+   released (the free problem warm-started from it);
+3. ``best``: from the best optimum found so far on another candidate (continuation);
+4. with ``--cold``, also the full pipeline from the candidate's own first guess.
 
 The candidate's optimum is its cheapest verified start (the problem is the paper's: minimise J); its
 distance to the targets (:func:`~gaitopt.analysis.targets.gait_a_distance`) ranks the candidates.
@@ -93,8 +97,28 @@ def fixed_step(problem, step: float):
     return problem
 
 
-def solve_candidate(biped, speed, nodes, best):
-    """Every start of one candidate: list of (start name, GaitFeatures or None, Outcome or None, s)."""
+def impulse_share_max(problem, share: float):
+    """Optional: I_z <= share * m g T. The paper's mean vertical ground force, 400.5 N "coherent with the
+    weight" m g = 399.8 N (Section V-A), leaves the impact almost no share of the weight's momentum."""
+    mg = problem.biped.mass * problem.biped.gravity
+    problem.add_event_constraint("impulse_share", lambda e: e.impulse[2] - share * mg * e.T, lb=-math.inf, ub=0.0,
+                                 scale=1.0, doc=f"vertical impulse <= {share:g} m g T")
+    return problem
+
+
+GAIT_OPTIONS: dict = {}  #: extra problem options of this run (set in run(): --max-impulse-share)
+
+
+def problem_of(biped, speed):
+    p = gait_a(speed, biped=biped)
+    if GAIT_OPTIONS.get("max_impulse_share") is not None:
+        impulse_share_max(p, GAIT_OPTIONS["max_impulse_share"])
+    return p
+
+
+def solve_candidate(biped, speed, nodes, refs, best, cold=False):
+    """Every start of one candidate: (list of (start name, GaitFeatures or None, Outcome or None, s),
+    the features of its fixed-step optimum). ``refs``: {"free": Outcome, "step": Outcome} on the base."""
     starts = []
 
     def run(name, fn):
@@ -106,18 +130,30 @@ def solve_candidate(biped, speed, nodes, best):
             print(f"    {name}: failed ({' '.join(str(e).split())[:100]})", flush=True)
             starts.append((name, None, None, time.perf_counter() - t0))
 
-    run("default", lambda: solve_gait(gait_a(speed, biped=biped), nodes=nodes))
+    run("base", lambda: solve_gait(problem_of(biped, speed), nodes=nodes, guess=refs["free"]))
     forced = []
 
     def paper_step():
-        o = solve_gait(fixed_step(gait_a(speed, biped=biped), PAPER_STEP), nodes=nodes)
+        o = solve_gait(fixed_step(problem_of(biped, speed), PAPER_STEP), nodes=nodes, guess=refs["step"])
         forced.append(o)
-        return solve_gait(gait_a(speed, biped=biped), nodes=nodes, guess=o)
+        return solve_gait(problem_of(biped, speed), nodes=nodes, guess=o)
 
     run("paper-step", paper_step)
     if best is not None:
-        run("best", lambda: solve_gait(gait_a(speed, biped=biped), nodes=nodes, guess=best))
+        run("best", lambda: solve_gait(problem_of(biped, speed), nodes=nodes, guess=best))
+    if cold:
+        run("cold", lambda: solve_gait(problem_of(biped, speed), nodes=nodes))
     return starts, (GaitFeatures.of(forced[0]) if forced else None)
+
+
+def write_csv(path, rows) -> None:
+    """Tidy CSV, one row per start (atomic)."""
+    buf = io.StringIO()
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    w = csv.DictWriter(buf, keys)
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
 
 
 def main(argv=None) -> int:
@@ -128,6 +164,15 @@ def main(argv=None) -> int:
     ap.add_argument("--candidates", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--include-base", action="store_true", help="candidate 0 is the base file itself")
+    ap.add_argument("--cold", action="store_true", help="also start each candidate from its own first guess")
+    ap.add_argument("--set", nargs="+", default=None, metavar="NAME=VALUE",
+                    help="evaluate this one candidate (names of the ranges table; others keep the base value) "
+                         "instead of the Latin hypercube")
+    ap.add_argument("--max-impulse-share", type=float, default=None, metavar="S",
+                    help="optional constraint I_z <= S m g T (the paper's mean vertical force equals the weight)")
+    ap.add_argument("--one-at-a-time", action="store_true",
+                    help="with --set: also evaluate the candidate with each of its values reverted to the base "
+                         "robot's, one at a time (which changes matter)")
     ap.add_argument("--csv", default=None)
     ap.add_argument("--write", default=None, help="parameter file to write if a candidate meets the targets")
     a = ap.parse_args(argv)
@@ -144,11 +189,31 @@ def run(a) -> int:
     rng = np.random.default_rng(a.seed)
     U = latin_hypercube(a.candidates, rng)
     samples = [{k: lo + u * (hi - lo) for (k, lo, hi, _), u in zip(RANGES, row)} for row in U]
+    if a.set is not None:
+        known = {k for k, *_ in RANGES}
+        try:
+            samples = [{k: float(v) for k, v in (item.split("=", 1) for item in a.set)}]
+        except ValueError:
+            raise InputError(f"--set expects NAME=VALUE items, got {a.set}") from None
+        unknown = set(samples[0]) - known
+        if unknown:
+            raise InputError(f"--set: unknown parameter(s) {', '.join(sorted(unknown))}")
+        if a.one_at_a_time:
+            full = samples[0]
+            samples += [{k: v for k, v in full.items() if k != drop} for drop in full]
     if a.include_base:
         samples.insert(0, {})
     names = [k for k, *_ in RANGES]
     rows, best, best_cand = [], None, None
     print(f"calibrate: {len(samples)} candidates, gait A at {a.speed} m/s, N = {a.nodes}, seed {a.seed}")
+    from gaitopt.robot.model import load_biped
+
+    b0 = load_biped(base)
+    GAIT_OPTIONS["max_impulse_share"] = a.max_impulse_share
+    refs = {"free": solve_gait(problem_of(b0, a.speed), nodes=a.nodes),
+            "step": solve_gait(fixed_step(problem_of(b0, a.speed), PAPER_STEP), nodes=a.nodes)}
+    for k, o in refs.items():
+        print(f"  reference ({k}) on the base robot: {GaitFeatures.of(o).line()}", flush=True)
     with tempfile.TemporaryDirectory() as d:
         for i, s in enumerate(samples):
             try:
@@ -158,18 +223,24 @@ def run(a) -> int:
                 print(f"[{i}] skipped: {e}", flush=True)
                 continue
             print(f"[{i}] " + ", ".join(f"{k.split('.', 1)[1]}={v:.3g}" for k, v in s.items()), flush=True)
-            starts, forced = solve_candidate(biped, a.speed, a.nodes, best.get("outcome") if best else None)
+            if a.set is not None and a.one_at_a_time and i > 0:
+                print(f"    (the --set candidate with {(set(samples[0]) - set(s)).pop()} at the base value)")
+            starts, forced = solve_candidate(biped, a.speed, a.nodes, refs, best["outcome"] if best else None,
+                                             a.cold)
             if forced is not None:
                 print(f"    forced step {PAPER_STEP}: {forced.line()}", flush=True)
             ok = [(n, f, o) for n, f, o, _ in starts if f is not None and f.status == "optimal"]
             for n, f, o, t in starts:
                 if f is not None:
-                    print(f"    {n:<10s} {f.line()}  dist {gait_a_distance(f):.3g}  ({t:.0f} s)", flush=True)
+                    why = "" if f.status == "optimal" else f"  failed: {', '.join(o.report.failed()) or o.final.result.status}"
+                    print(f"    {n:<10s} {f.line()}  dist {gait_a_distance(f):.3g}  ({t:.0f} s){why}", flush=True)
                 row = {"candidate": i, "start": n, **{k: s.get(k, math.nan) for k in names},
                        **(f.row() if f is not None else {"status": "failed"}),
                        "distance": gait_a_distance(f) if f is not None else math.inf,
                        "forced_J": forced.J if forced is not None else math.nan}
                 rows.append(row)
+            if a.csv:
+                write_csv(a.csv, rows)  # after every candidate: an interrupted run keeps what it found
             if not ok:
                 continue
             n, f, o = min(ok, key=lambda t: t[1].J)  # the candidate's optimum: its cheapest verified start
@@ -185,12 +256,7 @@ def run(a) -> int:
         print(f"\nclosest candidate [{best['index']}]: dist {best['dist']:.3g}: {best['features'].line()}")
         print("  " + ", ".join(f"{k}={v:.4g}" for k, v in best["sample"].items()))
     if a.csv and rows:
-        buf = io.StringIO()
-        keys = list(dict.fromkeys(k for r in rows for k in r))
-        w = csv.DictWriter(buf, keys)
-        w.writeheader()
-        w.writerows(rows)
-        atomic_write_text(a.csv, buf.getvalue())
+        write_csv(a.csv, rows)
         print(f"wrote {a.csv}")
     if a.write:
         if best_cand is None:

@@ -57,12 +57,42 @@ def main(argv=None) -> int:
     ap.add_argument("--frac", type=float, default=0.2)
     ap.add_argument("--only", nargs="*", default=None, help="parameter names (default: all)")
     ap.add_argument("--csv", default=None)
+    ap.add_argument("--scan", nargs="+", default=None, metavar=("NAME", "VALUE"),
+                    help="instead of the table: re-solve at each VALUE of parameter NAME (continuation from the "
+                         "base optimum, then each value from the previous one); NAME may also be "
+                         "joints.all.velocity (every motorised joint's speed limit)")
     a = ap.parse_args(argv)
     try:
         return run(a)
     except InputError as e:
         print(f"sensitivity: error: {e}", file=sys.stderr)
         return 2
+
+
+ALL_VELOCITY = Parameter("joints.all.velocity", "rad/s",
+                         tuple((f"joints.{j}.velocity", 1.0) for j in ("ankle_twist", "ankle_roll", "ankle_pitch",
+                                                                     "knee", "hip_pitch", "hip_roll", "hip_yaw")))
+
+
+def scan(a, base, make, out, f0) -> int:
+    """Re-solve at each value of one parameter, by continuation; print the features of each optimum."""
+    name, values = a.scan[0], [float(v) for v in a.scan[1:]]
+    by_name = {p.name: p for p in PARAMETERS + [ALL_VELOCITY]}
+    if name not in by_name:
+        raise InputError(f"unknown parameter {name!r} for --scan")
+    par = by_name[name]
+    print(f"\nscan of {name} (continuation):\n  base {'':<31s} {f0.line()}")
+    guess = out
+    with tempfile.TemporaryDirectory() as d:
+        for i, v in enumerate(values):
+            b = variant_biped(base, par.changes(v), d, tag=f"scan{i}")
+            o = solve_gait(make(b), nodes=a.nodes, guess=guess)
+            f = GaitFeatures.of(o)
+            why = "" if o.status == "optimal" else f"  failed: {', '.join(o.report.failed()) or o.final.result.status}"
+            print(f"  {name + ' = ' + format(v, '.4g'):<36s} {f.line()}{why}", flush=True)
+            if o.status == "optimal":
+                guess = o
+    return 0
 
 
 def run(a) -> int:
@@ -80,6 +110,8 @@ def run(a) -> int:
     if out.status != "optimal":
         print("base solve not optimal; sensitivities of a non-optimum are meaningless", file=sys.stderr)
         return 1
+    if a.scan:
+        return scan(a, base, make, out, f0)
     pt = base_point(out, make, biped)
     print(f"  Lagrangian at the optimum {pt.lagrangian:.4f} (J* {pt.cost:.4f}); stationarity residual "
           f"{pt.stationarity:.1e} (scaled)")

@@ -184,6 +184,17 @@ def variable_bounds_active(layout, point: BasePoint, threshold: float = 1e-3) ->
 PER_JOINT_TERMS = ("torque", "joint_angle", "joint_velocity")
 
 
+def _hull_joints(r, biped):
+    """Joint names of the dt method's between-point limit rows ``<phase>.hull_*`` (a joints x intervals
+    matrix stacked column-major, see HermiteSimpson.inequalities: the 14 motorised joints in a flat
+    phase, all 15 in a toe phase), or None for any other row block."""
+    phase, _, rest = r.name.partition(".")
+    if r.kind != "method" or not rest.startswith("hull_"):
+        return None
+    names = biped.actuated_names if phase == "flat" else biped.joint_names
+    return names if r.size % len(names) == 0 else None
+
+
 def active_inequalities(point: BasePoint, biped, threshold: float = 1e-3) -> list[tuple[str, float, int]]:
     """The inequality constraints that shape the optimum: (label, J_REF sum |lam| (the shadow price,
     N^2.m.s per unit of the constraint's scaled value), points where |lam| > threshold * J_REF^-1).
@@ -211,9 +222,14 @@ def active_inequalities(point: BasePoint, biped, threshold: float = 1e-3) -> lis
         if not keep.any():
             continue
         term = r.name.split("/")[-1]
+        hull = _hull_joints(r, biped)
         if r.kind == "path-term" and term in PER_JOINT_TERMS and r.size == len(biped.actuated_names):
             per = lam[idx].reshape(r.count, r.size) * ineq[idx].reshape(r.count, r.size)
             for k, jn in enumerate(biped.actuated_names):
+                add(f"{r.name} {jn}", per[:, k])
+        elif hull is not None:
+            per = (lam[idx] * ineq[idx]).reshape(-1, len(hull))
+            for k, jn in enumerate(hull):
                 add(f"{r.name} {jn}", per[:, k])
         else:
             add(r.name, lam[idx][keep])

@@ -151,35 +151,6 @@ def envelope_derivative(point: BasePoint, outcome, make_problem: Callable, base_
     return p, (Ls[0] - Ls[1]) / (2.0 * h)
 
 
-def active_by_term(rows, lam_g, threshold: float = 1e-3) -> list[tuple[str, float, int]]:
-    """The NLP's row blocks ranked by the weight of their multipliers: (name, J_REF * sum |lam_g| over
-    the block's rows, rows with |lam_g| > threshold * max |lam_g|). Path terms are reported per term
-    (``"<phase>/<term>"``, from :attr:`Transcribed.rows`), not as the phase's whole path block."""
-    lam = np.abs(np.asarray(lam_g, float))
-    cut = threshold * lam.max(initial=0.0)
-    out = []
-    for r in rows:
-        if r.kind == "path":
-            continue
-        idx = r.indices()
-        out.append((r.name, J_REF * float(lam[idx].sum()), int((lam[idx] > cut).sum())))
-    return sorted(out, key=lambda t: -t[1])
-
-
-def variable_bounds_active(layout, point: BasePoint, threshold: float = 1e-3) -> list[tuple[str, float, int]]:
-    """Layout blocks whose variable bounds carry multipliers: (block, J_REF sum |lam_x|, count)."""
-    lam = np.abs(point.lam_x)
-    cut = threshold * max(lam.max(initial=0.0), 1e-300)
-    out = []
-    for b in layout.blocks.values():
-        seg = lam[b.offset:b.offset + b.size]
-        if seg.sum() > 0:
-            out.append((b.name, J_REF * float(seg.sum()), int((seg > cut).sum())))
-    return sorted(out, key=lambda t: -t[1])
-
-
-
-
 #: Path terms with one row per motorised joint (q1..q14), labelled by joint name in reports.
 PER_JOINT_TERMS = ("torque", "joint_angle", "joint_velocity")
 
@@ -249,5 +220,4 @@ def active_inequalities(point: BasePoint, biped, threshold: float = 1e-3) -> lis
     return sorted(out, key=lambda t: -t[1])
 
 
-__all__ = ["Parameter", "BasePoint", "base_point", "lagrangian", "envelope_derivative", "active_by_term",
-           "variable_bounds_active", "active_inequalities"]
+__all__ = ["Parameter", "BasePoint", "base_point", "lagrangian", "envelope_derivative", "active_inequalities"]

@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from gaitopt.solve.result import vertical_force_means
 
 PAPER_A = {"T": 0.39, "step": 0.39, "twist_deg": 6.5, "J": 7090.0}
@@ -34,8 +36,6 @@ class GaitFeatures:
     @staticmethod
     def of(outcome) -> "GaitFeatures":
         rep, biped = outcome.report, outcome.problem.biped
-        import numpy as np
-
         _, _, share = vertical_force_means(rep.t, np.asarray(rep.wrench)[:, 2], float(rep.impact["impulse"][2]),
                                            biped.mass * biped.gravity)
         return GaitFeatures(outcome.status, float(rep.cost), float(sum(outcome.trajectory.durations.values())),

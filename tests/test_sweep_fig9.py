@@ -1,6 +1,8 @@
 """CI reproduction of Fig. 9 (Section V-C) on a reduced sweep: gaits A, B and impactless B at
-0.4, 0.8, 1.2, 1.6, 2.0, 2.4 m/s on a coarse mesh (N = 6, one start per point), each gait's maximum
-speed searched by bisection to 0.1 m/s; then the paper's claims on the default (calibrated) robot:
+0.4, 0.8, 1.2, 1.6, 2.0, 2.4 m/s on a coarse mesh (N = 8, one start per point), each gait's maximum
+speed searched by bisection to 0.1 m/s, each gait seeded at 1 m/s (A from results/gait_A_1.00.json,
+both B from results/sweep/seed_B_1.00_N8.json: a cold start of gait B costs minutes); then the
+paper's claims on the default (calibrated) robot:
 
 - A is cheaper at the lowest speed, B from 1 m/s up, with one crossing between them;
 - B reaches a higher maximum speed than A (same actuators);
@@ -20,7 +22,11 @@ from gaitopt.sweep.figures import series  # noqa: E402
 from gaitopt.sweep.report import IMPACTLESS_MARGIN, crossing  # noqa: E402
 from gaitopt.sweep.store import read_csv  # noqa: E402
 
+from gaitopt.provenance import repo_root  # noqa: E402
+
 SPEEDS = "0.4,0.8,1.2,1.6,2.0,2.4"
+SEED_A = repo_root() / "results" / "gait_A_1.00.json"
+SEED_B = repo_root() / "results" / "sweep" / "seed_B_1.00_N8.json"
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +34,9 @@ def sweep(tmp_path_factory):
     from gaitopt.cli import main
 
     out = tmp_path_factory.mktemp("fig9")
-    assert main(["sweep", "--gaits", "A", "B", "B-impactless", "--speeds", SPEEDS, "--nodes", "6", "--starts", "1",
-                 "--stop-after", "1", "--tol", "0.1", "--max-iter", "500", "--workers", "2", "--out", str(out)]) == 0
+    assert main(["sweep", "--gaits", "A", "B", "B-impactless", "--speeds", SPEEDS, "--nodes", "8", "--starts", "1",
+                 "--stop-after", "1", "--tol", "0.1", "--max-iter", "300", "--workers", "2", "--out", str(out),
+                 "--seed", f"A={SEED_A}", "--seed", f"B={SEED_B}", "--seed", f"B-impactless={SEED_B}"]) == 0
     return series(read_csv(out / "sweep.csv"))
 
 

@@ -184,7 +184,11 @@ def test_user_path_event_and_cost_terms(problem, guess):
     assert r.violations["trunk_pitch"].value == pytest.approx(abs(R02) - 0.087, rel=1e-9)
     assert "trunk_pitch" in r.failed() and "trunk_pitch" in r.summary()
     assert r.violations["toe_y"].value == pytest.approx(abs(p_toe[1] - 0.2), rel=1e-9)
-    assert r.cost_terms["swing_height"] == pytest.approx(1e3 * z_sole**2 * 0.4 / p_toe[0], rel=1e-9)
+    # d: half the two-step displacement, the second step mirrored in the landing sole's frame
+    R_sole = d.oMf[b.chain.getFrameId("sw_sole")].rotation
+    D = p_toe + R_sole @ np.diag([1.0, -1.0, 1.0]) @ p_toe
+    assert r.step_length == pytest.approx(np.hypot(D[0], D[1]) / 2, rel=1e-12)
+    assert r.cost_terms["swing_height"] == pytest.approx(1e3 * z_sole**2 * 0.4 / r.step_length, rel=1e-9)
     # within bounds on the upright guess
     r = verify(prob, guess[0], *guess[1:])
     assert r.violations["trunk_pitch"].value == 0.0
@@ -287,7 +291,7 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
     r = verify(prob, Trajectory({"flat": 0.15, "toe": T - 0.15}, sampler, np.linspace(0, T, 9)))
     checked = 0
     for name, v in r.violations.items():
-        if name.endswith("_cas"):
+        if name.endswith("_cas") or name == "passive_toe_drift":  # the drift is a simulation, not a term
             continue
         vc = r.violations[name + "_cas"]
         tol = 1e-5 if name in ("flat_contact", "toe_contact", "impulse") else 1e-9

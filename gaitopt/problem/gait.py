@@ -34,7 +34,7 @@ class Phase:
     """
 
     name: str
-    duration_bounds: tuple[float, float] = (0.1, 1.5)
+    duration_bounds: tuple[float, float] = (0.05, 1.5)
 
     def __post_init__(self):
         if self.name not in CONTACT_MODES:
@@ -47,8 +47,11 @@ class Phase:
 
 
 CONTACT_MODES = ("flat", "toe")
-FLAT = Phase("flat")
-TOE = Phase("toe", duration_bounds=(0.05, 1.0))
+#: The durations' bounds only keep the mesh non-degenerate; none is active at the optima we know
+#: (gait A at 1 m/s: 0.151 s; gait B: 0.075 + 0.049 s, with a lower bound of 0.1 s on the flat
+#: subphase it sat on it).
+FLAT = Phase("flat", duration_bounds=(0.05, 1.5))
+TOE = Phase("toe", duration_bounds=(0.02, 1.0))
 
 
 @dataclass
@@ -138,15 +141,9 @@ def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_r
                  lib.toe_angle_limits(biped), lib.swing_clearance(biped, clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
-    rear = lib.TOE_CORNERS if phases[-1].toe_free else lib.STANCE_CORNERS
-    for term in (lib.landing_flat(), lib.landing_approach(), lib.step_speed(), lib.impact_equations(biped),
-                 lib.impulse_validity(biped)):
+    for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped), lib.impulse_validity(biped)):
         prob.events.add(term)
-    if impactless:
-        prob.events.remove("landing_approach")
-        prob.events.add(lib.landing_at_rest())
-    else:
-        prob.events.add(lib.rear_foot_takeoff(rear))
+    _add_landing(prob, impactless)
     prob.events.add(lib.periodicity())
     if toe_angle_range is not None:
         prob.events.add(lib.final_toe_angle(math.radians(lo), math.radians(hi)))
@@ -172,6 +169,35 @@ def _check_toe_range(rng, biped) -> tuple[float, float]:
     if lo > top:
         raise InputError(f"toe angle range {lo:g}..{hi:g} deg lies above the toe joint's range (<= {top:.1f} deg)")
     return lo, hi
+
+
+LANDING_WITH_IMPACT = ("landing_approach", "rear_takeoff")
+LANDING_AT_REST = ("landing_at_rest",)
+
+
+def _add_landing(prob: GaitProblem, impactless: bool) -> None:
+    """The landing's events: at rest (impactless), or from above with the rear foot taking off."""
+    if impactless:
+        prob.events.add(lib.landing_at_rest())
+        return
+    rear = lib.TOE_CORNERS if prob.phases[-1].toe_free else lib.STANCE_CORNERS
+    prob.events.add(lib.landing_approach())
+    prob.events.add(lib.rear_foot_takeoff(rear))
+
+
+def with_impact(prob: GaitProblem) -> GaitProblem:
+    """The same problem (user terms included) with a landing that may have an impact instead of an
+    impactless one: the impactless variant's warm start (:func:`gaitopt.solve.pipeline.solve_gait`)."""
+    from copy import copy
+
+    out = copy(prob)
+    out.events = Registry(dict(prob.events.items))
+    for name in LANDING_AT_REST:
+        if name in out.events:
+            out.events.remove(name)
+    _add_landing(out, impactless=False)
+    out.options = {**prob.options, "impactless": False}
+    return out
 
 
 def gait_a(speed: float = 1.0, biped=None, dyn=None, **options) -> GaitProblem:

@@ -75,10 +75,24 @@ def toe_line_contact(biped) -> PathConstraint:
                           margin=np.array([0.0, FRICTION_BACKOFF * mg, zmp, zmp]), check="toe_contact")
 
 
+#: the verification's threshold for the passive toe torque between the points, per m g L_p (0.72 N.m
+#: for the Hydroid); see :func:`passive_toe`
+PASSIVE_TOE_TOLERANCE = 1e-2
+
+
 def passive_toe(biped) -> PathConstraint:
-    """Gamma_0 = 0 in the toe-rotation subphase: no moment about the toe line, eq. (6) (N.m)."""
+    """Gamma_0 = 0 in the toe-rotation subphase: no moment about the toe line, eq. (6) (N.m; scale
+    m g L_p).
+
+    Imposed at the points. Between them the planned q0(t) is a cubic, which no polynomial can make
+    satisfy the zero dynamics exactly: the residual there is a discretisation error that shrinks
+    with the mesh (README). The verification checks it on the fine grid against
+    PASSIVE_TOE_TOLERANCE instead of the global 1e-6, and checks what it means for the motion by
+    simulating the zero dynamics (:func:`gaitopt.verify.underactuated.toe_drift`, reported as
+    ``passive_toe_drift``, which must stay within 1e-5 rad of the plan)."""
     return PathConstraint("passive_toe", lambda c: c.tau[0], 0.0, 0.0, _mg(biped) * biped.foot_length,
-                          phases=("toe",), doc="m_Gy = 0 (6)", check="passive_toe")
+                          phases=("toe",), doc="m_Gy = 0 (6)", check="passive_toe",
+                          verify_tolerance=PASSIVE_TOE_TOLERANCE)
 
 
 def toe_angle_limits(biped) -> PathConstraint:
@@ -96,14 +110,16 @@ def swing_clearance(biped, height: float) -> PathConstraint:
     ground throughout the step, ``height`` above it at mid-step (sigma = normalised step time). Not imposed
     at the step's ends, where the foot is flat on the ground by periodicity and ``landing_flat``.
 
-    The NLP imposes the floor with the profile's height raised by CLEARANCE_BACKOFF (1 mm at mid-step),
-    a margin that vanishes with the profile at the ends (a constant one would force the foot up 1 mm
-    by the first point after takeoff, ever faster as the mesh is refined); the verification checks the
+    The NLP raises the floor by a margin CLEARANCE_BACKOFF * 4 sigma (1 - sigma) (1 mm at mid-step),
+    which vanishes at the ends (a constant one would force the foot up 1 mm by the first point after
+    takeoff, ever faster as the mesh is refined) but only linearly, so that it still covers the
+    trajectory between the first points after takeoff (with the margin vanishing like the squared
+    profile, a gait A at N = 10 dipped 0.02 mm below the floor there); the verification checks the
     true floor."""
 
     def fn(c):
-        lift = height + (CLEARANCE_BACKOFF if c.backoff else 0.0)
-        floor = lift * (4 * c.sigma * (1 - c.sigma)) ** 2
+        bump = 4 * c.sigma * (1 - c.sigma)
+        floor = height * bump**2 + (CLEARANCE_BACKOFF * bump if c.backoff else 0.0)
         return ca.vertcat(*[c.position(f)[2] - floor for f in SWING_CORNERS])
 
     return PathConstraint("swing_clearance", fn, 0.0, np.inf, 0.01, doc=f"swing foot clearance {height} m",
@@ -130,10 +146,24 @@ def landing_approach() -> EventConstraint:
                            -np.inf, 0.0, 0.01, doc="swing foot lands from above", check="landing_approach")
 
 
+def step_progression(p, R):
+    """The distance d walked per step (m), from the landing toe's position p (3,) and the landing sole's
+    rotation R (3, 3), both in the stance toe's frame (CasADi).
+
+    The cycle is two steps, the second the mirror image S = diag(1, -1, 1) of the first in the landing
+    foot's frame, so its toe lands at D = p + R S p, and d = |D_xy| / 2. With the foot landing flat
+    (``landing_flat``) R is a yaw psi: D = (x (1 + c) + s y, y (1 - c) + s x) with c, s = cos psi,
+    sin psi, and the two steps' yaws cancel (the cycle is a pure translation). Without twist d = x, the
+    paper's step length; with the landing foot twisted, x alone overstates the progression (a -25 deg
+    twist and a 0.365 m wide step made a gait with x = 0.151 m per step walk 0.068 m per step)."""
+    D = p + R @ ca.DM(np.diag([1.0, -1.0, 1.0])) @ p
+    return ca.sqrt(D[0] ** 2 + D[1] ** 2) / 2
+
+
 def step_speed() -> EventConstraint:
-    """Average speed v = d / T, d the swing toe's x at landing (m)."""
-    return EventConstraint("speed", lambda e: e.position("sw_toe")[0] - e.speed * e.T, 0.0, 0.0, 0.01,
-                           doc="d = v T", check="speed")
+    """Average speed v = d / T, d the distance walked per step (:func:`step_progression`, m)."""
+    return EventConstraint("speed", lambda e: step_progression(e.position("sw_toe"), e.rotation("sw_sole"))
+                           - e.speed * e.T, 0.0, 0.0, 0.01, doc="d = v T", check="speed")
 
 
 def impact_equations(biped) -> EventConstraint:

@@ -115,6 +115,10 @@ class PathConstraint:
     #: previous phase already fixes the quantity, e.g. the toe angle 0 at heel-off: a bound that an
     #: equality holds exactly on leaves Ipopt's barrier no interior); the verification checks it there
     at_phase_start: bool = True
+    #: the verification's pass threshold for this term (scaled units) when it cannot be the global
+    #: one: an equality imposed at the points only (the passive toe) has a residual between them that
+    #: is a discretisation error, shrinking with the mesh; None: the global tolerance
+    verify_tolerance: float | None = None
     #: back-off (same units as fn) by which the NLP tightens finite bounds, so that the trajectory
     #: between collocation points, where nothing is imposed, still satisfies the true bounds; the
     #: verification checks the true bounds [lb, ub]

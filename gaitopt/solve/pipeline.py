@@ -10,7 +10,9 @@ Stages (each timed; the symbolic build is reported apart from the solve):
 2. the paper's parameterisation (``spline``) solved from it;
 3. for ``method="dt"``: Hermite-Simpson direct transcription, initialised by sampling the spline
    solution on the mesh (its optimum can only be lower: the spline trajectories are feasible for it);
-   if the spline stage failed, dt starts from the first guess instead (a cold start, slower);
+   the spline stage is capped at SPLINE_WARM_MAX_ITER iterations and its last iterate is used if it is
+   nearly feasible (:func:`usable_warm_start`); otherwise dt starts from the first guess instead (a
+   cold start, slower);
 4. :func:`gaitopt.verify.verify` re-checks the optimum with Pinocchio on a 4x finer grid.
 """
 
@@ -30,6 +32,11 @@ from gaitopt.transcription.spline import PaperSpline
 
 METHODS = {"dt": HermiteSimpson, "spline": PaperSpline}
 SPLINE_WARM_NODES = 8  #: grid intervals of the spline solve that warm-starts dt
+#: the spline stage as dt's warm start: at most this many iterations, and its last iterate is used if
+#: its largest scaled constraint violation is below WARM_VIOLATION even when Ipopt has not converged
+#: (gait B's spline reaches cost 927.6 at a violation of 6e-8 by 600 iterations and then stalls there
+#: for thousands more; dt from that iterate converges in 71)
+SPLINE_WARM_MAX_ITER, WARM_VIOLATION = 500, 1e-4
 WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 
 
@@ -106,7 +113,11 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     ``guess``: an earlier optimum to warm-start from (an :class:`Outcome`, or any object with a
     ``trajectory`` and a ``values`` dict): the first guess and the spline stage are skipped and
     ``method`` starts from it directly (the trajectory is resampled on the new mesh, so the guess may
-    come from another speed or mesh). ``progress``: called with each :class:`Stage` as it finishes."""
+    come from another speed or mesh). ``progress``: called with each :class:`Stage` as it finishes.
+
+    An impactless problem without a guess is warm-started from the same gait with an impact (its
+    stages come first in the outcome): the impactless landing from the first guess converged poorly
+    (gait A: not in 17 minutes)."""
     if method not in METHODS:
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
@@ -114,17 +125,28 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
 
     if guess is not None:
         return _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress)
+    if problem.options.get("impactless"):  # from the same gait with an impact: an easier start
+        from gaitopt.problem.gait import with_impact
+
+        prior = solve_gait(with_impact(problem), method, nodes, spline_nodes, ipopt_options, verify_factor,
+                           compile, progress=progress)
+        out = _solve_from(problem, method, nodes, prior, ipopt_options, verify_factor, compile, progress)
+        out.stages = prior.stages + out.stages
+        return out
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
     spline = PaperSpline(spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
+    sp_opts = dict(ipopt_options or {})
+    if method == "dt":
+        sp_opts.setdefault("ipopt.max_iter", SPLINE_WARM_MAX_ITER)
     st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False,
-                      ipopt_options=ipopt_options, compile=compile)
+                      ipopt_options=sp_opts, compile=compile)
     stages = [st_sp]
     _notify(progress, st_sp)
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
     if method == "dt":
         dt = HermiteSimpson(nodes)
-        if st_sp.result.success:
+        if usable_warm_start(st_sp.result):
             st_dt, _ = _stage(problem, dt, traj, warm_values(values), warm=True, ipopt_options=ipopt_options,
                               compile=compile)
         else:
@@ -134,6 +156,12 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         _notify(progress, st_dt)
         traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
     return _finish(problem, method, nodes, stages, traj, values, verify_factor)
+
+
+def usable_warm_start(result) -> bool:
+    """An NLP result to warm-start from: converged, or stopped with every constraint nearly satisfied."""
+    return bool(result.success or (np.isfinite(result.max_scaled_violation)
+                                   and result.max_scaled_violation <= WARM_VIOLATION))
 
 
 def _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress) -> Outcome:

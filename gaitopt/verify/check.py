@@ -102,11 +102,15 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
     imp = ev.recompute_impact(biped, S.q[-1], S.v[-1], S.q[0], S.v[0], S.T)
     notes: list[str] = []
     violations.update(_event_violations(ctx, imp, V_plus, impulse, notes))
+    for term in list(problem.path) + list(problem.events):
+        if term.name in violations and getattr(term, "verify_tolerance", None) is not None:
+            violations[term.name].tolerance = float(term.verify_tolerance)
+    violations.update(_drift_violations(ctx, trajectory))
     max_violation = max([v_.value for v_ in violations.values()], default=0.0)
 
     # --- integrals and gait figures -----------------------------------------------------------------
     mg = biped.mass * biped.gravity
-    d = float(ctx.kin.placement("sw_toe", imp.q_end)[0][0])
+    d = ev.progression(ctx, imp)
     int_fz = S.integral(S.fz)
     cost = S.integral(np.sum(S.tau[:, 1:] ** 2, axis=1)) / d if d > 0 else math.nan
     if not d > 0:
@@ -126,7 +130,7 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
         step_length=d, step_width=float(ctx.kin.placement("sw_toe", imp.q_end)[0][1]), twist_deg=ev.twist_deg(ctx, imp),
         toe_angle_deg=float(np.degrees(imp.q_end[0])), momentum_tolerance=float(momentum_tolerance),
         cost_terms=cost_terms, notes=notes)
-    report.passed = bool(max_violation <= tolerance) and report.momentum_ok()
+    report.passed = not report.failed()
     return report
 
 
@@ -144,6 +148,32 @@ def _path_violations(S, ctx) -> dict[str, Violation]:
         g, rows = pa.evaluate(S, ctx, term, idx)
         where_of = (lambda k, idx=idx: f"t={S.t[idx[k]]:.3f} s ({S.phase[idx[k]]})")
         out[term.name] = _violation(term.name, g, term, rows, where_of, _scale_note(term, pa.NOTES))
+    return out
+
+
+#: scale (rad) and pass threshold (scaled) of ``passive_toe_drift``: the simulated toe angle within
+#: 1e-5 rad (0.0006 deg) of the planned one
+DRIFT_SCALE, DRIFT_TOLERANCE = 0.01, 1e-3
+
+
+def _drift_violations(ctx, trajectory) -> dict[str, Violation]:
+    """``passive_toe_drift``: the zero dynamics of the passive toe simulated over each phase where a
+    passive-toe term applies (:func:`gaitopt.verify.underactuated.toe_drift`)."""
+    from gaitopt.verify.underactuated import toe_drift
+
+    out = {}
+    for term in ctx.problem.path:
+        if term.check != "passive_toe":
+            continue
+        for ph in ctx.problem.phase_names():
+            if not term.applies(ph):
+                continue
+            d = toe_drift(ctx.biped, trajectory, ph)
+            if d is not None:
+                out[f"{term.name}_drift"] = Violation(
+                    f"{term.name}_drift", d.max_angle / DRIFT_SCALE,
+                    f"{ph} phase, |q0 simulated - planned| max (final {d.final_angle:.2e} rad, rate {d.max_rate:.2e} rad/s)",
+                    "per 0.01 rad (zero dynamics simulated by RK4 with pin.crba / pin.rnea)", DRIFT_TOLERANCE)
     return out
 
 

@@ -92,9 +92,19 @@ def _landing_at_rest(ctx, imp, term):
     return tw, ["v_x", "v_y", "v_z", "w_x", "w_y", "w_z"], LANDING
 
 
-def _speed(ctx, imp, term):
+def progression(ctx, imp: Impact) -> float:
+    """Distance walked per step (m): half the two-step displacement, the second step mirrored in the
+    landing foot's frame (see :func:`gaitopt.problem.library.step_progression`), here by composing the
+    Pinocchio placements: step 2 lands at M1 S M1 (S the mirror y -> -y), its toe at D."""
     p, _ = ctx.kin.placement("sw_toe", imp.q_end)
-    return np.array([p[0] - ctx.problem.speed * imp.T]), ["sw_toe x - v T"], LANDING
+    _, R = ctx.kin.placement("sw_sole", imp.q_end)
+    S = np.diag([1.0, -1.0, 1.0])
+    D = p + R @ S @ p
+    return float(np.hypot(D[0], D[1]) / 2)
+
+
+def _speed(ctx, imp, term):
+    return np.array([progression(ctx, imp) - ctx.problem.speed * imp.T]), ["d - v T"], LANDING
 
 
 def _impulse(ctx, imp, term):

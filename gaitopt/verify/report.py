@@ -23,6 +23,11 @@ class Violation:
     value: float
     where: str
     scale_note: str
+    #: the term's own pass threshold (scaled units), if it states one; else the report's tolerance
+    tolerance: float | None = None
+
+    def passes(self, default: float) -> bool:
+        return bool(self.value <= (default if self.tolerance is None else self.tolerance))
 
 
 @dataclass
@@ -39,7 +44,9 @@ class VerificationReport:
     term, weight included (same units). mean_vertical_grf: (int f_z dt) / T (N).
     vertical_momentum_residual: (int f_z dt + I_z - m g T) / (m g T) (-), zero for a periodic gait
     (modelling note 7); it fails the report if its magnitude exceeds ``momentum_tolerance``.
-    step_length, step_width: swing toe x, y at landing (m); twist_deg: swing sole yaw at landing (deg);
+    step_length: distance walked per step (m), half the two-step displacement (the second step mirrored
+    in the landing foot's frame; the swing toe's x at landing when the foot lands untwisted); step_width:
+    swing toe y at landing in the stance toe's frame (m); twist_deg: swing sole yaw at landing (deg);
     toe_angle_deg: max q0 over the step (deg).
     """
 
@@ -76,7 +83,7 @@ class VerificationReport:
     def failed(self) -> list[str]:
         """Names of the constraints violated by more than the tolerance (and ``"vertical_momentum"`` if
         the momentum balance is off by more than ``momentum_tolerance``)."""
-        out = [n for n, v in self.violations.items() if not (v.value <= self.tolerance)]
+        out = [n for n, v in self.violations.items() if not v.passes(self.tolerance)]
         if not self.momentum_ok():
             out.append("vertical_momentum")
         return out
@@ -87,8 +94,9 @@ class VerificationReport:
                  f"{self.max_violation:.3e} (tolerance {self.tolerance:.1e}), {len(self.t)} samples"]
         w = max([len(n) for n in self.violations] + [17])
         for n, v in self.violations.items():
-            flag = "ok  " if v.value <= self.tolerance else "FAIL"
-            lines.append(f"  {n:<{w}s} {flag} {v.value:10.3e}  at {v.where}  [{v.scale_note}]")
+            flag = "ok  " if v.passes(self.tolerance) else "FAIL"
+            own = "" if v.tolerance is None else f", its tolerance {v.tolerance:.1e}"
+            lines.append(f"  {n:<{w}s} {flag} {v.value:10.3e}  at {v.where}  [{v.scale_note}{own}]")
         flag = "ok  " if self.momentum_ok() else "FAIL"
         lines.append(f"  {'vertical_momentum':<{w}s} {flag} {self.vertical_momentum_residual:10.3e}  "
                      f"(int f_z dt + I_z - m g T) / (m g T), tolerance {self.momentum_tolerance:.0e}")

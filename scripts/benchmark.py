@@ -1,7 +1,8 @@
 """The paper's method against ours, side by side in one run; where dt's time goes; mesh convergence.
 
     python scripts/benchmark.py [--gaits A,B] [--nodes 20] [--speed 1.0] [--json PATH]
-        [--paper-max-iter 2000] [--paper-budget 1800] [--no-paper] [--compile] [--mesh]
+        [--methods paper,spline,dt,dt-compiled,dt-cold] [--paper-max-iter 2000] [--paper-budget 1800]
+        [--no-paper] [--compile] [--mesh]
 
 For each gait, from the same first guess (inverse kinematics of the double support), to a verified
 optimum (gaitopt.verify, Pinocchio on a 4x finer grid), one row per method:
@@ -44,6 +45,7 @@ from gaitopt.verify import verify
 
 #: Ipopt's own defaults, overriding the pipeline's warm-start options for the cold row
 COLD_START = {"ipopt.mu_init": 0.1, "ipopt.bound_push": 0.01, "ipopt.bound_frac": 0.01}
+METHODS = ("paper", "spline", "dt", "dt-compiled", "dt-cold")
 TIMERS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 
@@ -94,15 +96,20 @@ def _paper(gait, prob, nodes, max_iter, budget) -> tuple[dict, object]:
     return row, out
 
 
-def side_by_side(gait, prob, nodes, spline_nodes, paper: bool, max_iter, budget) -> tuple[list[dict], object]:
-    rows = []
-    if paper:
+def side_by_side(gait, prob, nodes, spline_nodes, methods, max_iter, budget) -> tuple[list[dict], object]:
+    rows, dt_out = [], None
+    if "paper" in methods:
         rows.append(_paper(gait, prob, spline_nodes, max_iter, budget)[0])
-    rows.append(_timed_solve(gait, "spline", prob, method="spline", nodes=spline_nodes)[0])
-    row, dt_out = _timed_solve(gait, "dt", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes)
-    rows.append(row)
-    rows.append(_timed_solve(gait, "dt-compiled", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes,
-                             compile=True)[0])
+    if "spline" in methods:
+        rows.append(_timed_solve(gait, "spline", prob, method="spline", nodes=spline_nodes)[0])
+    if "dt" in methods:
+        row, dt_out = _timed_solve(gait, "dt", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes)
+        rows.append(row)
+    if "dt-compiled" in methods:
+        rows.append(_timed_solve(gait, "dt-compiled", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes,
+                                 compile=True)[0])
+    if "dt-cold" not in methods:
+        return rows, dt_out
 
     t0, c0 = time.perf_counter(), _cpu()  # dt-cold: the pipeline's dt stage from the first guess, Ipopt's default start
     first = swing_trajectory(prob)
@@ -127,7 +134,7 @@ def print_table(rows) -> None:
     for gait in dict.fromkeys(r["gait"] for r in rows):
         by = {r["method"]: r for r in rows if r["gait"] == gait}
         if "paper" in by:
-            for m in ("dt", "dt-compiled"):
+            for m in [m for m in ("dt", "dt-compiled") if m in by]:
                 p, o = by["paper"], by[m]
                 print(f"gait {gait}: pipeline time, paper / {m} = {p['pipeline_s'] / o['pipeline_s']:.1f}x wall, "
                       f"{p['pipeline_cpu_s'] / o['pipeline_cpu_s']:.1f}x cpu; cost {m} / paper = {o['cost'] / p['cost']:.3f}")
@@ -135,25 +142,28 @@ def print_table(rows) -> None:
 
 def breakdown(gait, prob, dt_out, nodes) -> list[dict]:
     """Ipopt's timing statistics of one warm-started dt solve (from the spline stage of ``dt_out``), per
-    iteration: function, gradient, Jacobian and Hessian evaluations, and the rest (MUMPS and Ipopt)."""
+    iteration: function, gradient, Jacobian and Hessian evaluations, and the rest (MUMPS and Ipopt), as
+    wall time and as CPU time (``t_proc_*``: steadier on a shared machine)."""
     sp = dt_out.stages[0]
     traj = _spline_trajectory(prob, sp)
     out = []
     print(f"\ngait {gait}: dt (warm, N = {nodes}) per Ipopt iteration, ms (Ipopt's timing statistics)")
-    print(f"{'':<13}{'iter':>6}{'total':>9}" + "".join(f"{t[4:]:>10}" for t in TIMERS) + f"{'rest':>9}"
+    print(f"{'':<19}{'iter':>6}{'total':>9}" + "".join(f"{t[4:]:>10}" for t in TIMERS) + f"{'rest':>9}"
           + "  calls f/g/grad_f/jac_g/hess_l")
     for compiled in (False, True):
         st, tp = _stage(prob, HermiteSimpson(nodes), traj, warm_values(sp.result.values), warm=True, compile=compiled)
         s = tp.solver.stats()
         n = max(st.result.iterations, 1)
-        total = s["t_wall_total"]
-        parts = {t: s[f"t_wall_{t}"] for t in TIMERS}
-        rest = total - sum(parts.values())
-        print(f"{'compiled' if compiled else 'interpreted':<13}{n:6d}{1e3 * total / n:9.1f}"
-              + "".join(f"{1e3 * parts[t] / n:10.2f}" for t in TIMERS) + f"{1e3 * rest / n:9.1f}  "
-              + "/".join(str(s[f"n_call_{t}"]) for t in TIMERS))
-        out.append(dict(gait=gait, compiled=compiled, iterations=n, t_wall_total=total, rest_s=rest,
-                        **{f"t_wall_{t}": parts[t] for t in TIMERS}, **{f"n_call_{t}": s[f"n_call_{t}"] for t in TIMERS}))
+        row = dict(gait=gait, compiled=compiled, iterations=n, **{f"n_call_{t}": s[f"n_call_{t}"] for t in TIMERS})
+        for clock in ("wall", "proc"):
+            total = s[f"t_{clock}_total"]
+            parts = {t: s[f"t_{clock}_{t}"] for t in TIMERS}
+            rest = total - sum(parts.values())
+            label = f"{'compiled' if compiled else 'interpreted'} {clock}"
+            print(f"{label:<19}{n:6d}{1e3 * total / n:9.1f}" + "".join(f"{1e3 * parts[t] / n:10.2f}" for t in TIMERS)
+                  + f"{1e3 * rest / n:9.1f}  " + "/".join(str(s[f"n_call_{t}"]) for t in TIMERS))
+            row.update({f"t_{clock}_total": total, f"t_{clock}_rest": rest, **{f"t_{clock}_{t}": parts[t] for t in TIMERS}})
+        out.append(row)
     return out
 
 
@@ -214,6 +224,9 @@ def main(argv=None) -> int:
     ap.add_argument("--paper-max-iter", type=int, default=2000, help="SLSQP iteration budget")
     ap.add_argument("--paper-budget", type=float, default=1800.0, help="SLSQP wall-time budget, s")
     ap.add_argument("--no-paper", action="store_true", help="skip the paper's way (SLSQP)")
+    ap.add_argument("--methods", default=",".join(METHODS),
+                    help=f"comma-separated rows to run (default all: {','.join(METHODS)}); the per-iteration "
+                         "breakdown needs dt")
     ap.add_argument("--json", metavar="PATH", help="write the side-by-side rows as JSON")
     ap.add_argument("--compile", action="store_true", help="also compare interpreted and compiled dt at 2N (gait A)")
     ap.add_argument("--mesh", action="store_true", help="also refine the dt optimum to 2N and 4N (gait A)")
@@ -223,6 +236,12 @@ def main(argv=None) -> int:
         bad = [g for g in gaits if g not in GAITS]
         if bad or not gaits:
             raise InputError(f"unknown gait {bad[0] if bad else args.gaits!r} (expected {', '.join(GAITS)})")
+        methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+        unknown = [m for m in methods if m not in METHODS]
+        if unknown or not methods:
+            raise InputError(f"unknown method {unknown[0] if unknown else args.methods!r} (expected {', '.join(METHODS)})")
+        if args.no_paper:
+            methods = [m for m in methods if m != "paper"]
         if min(args.nodes, args.spline_nodes) < 4:
             raise InputError(f"--nodes and --spline-nodes must be >= 4, got {args.nodes} and {args.spline_nodes}")
         if args.json:
@@ -234,7 +253,7 @@ def main(argv=None) -> int:
     for gait in gaits:
         prob = GAITS[gait](args.speed)
         print(f"gait {gait} at {args.speed} m/s: dt N = {args.nodes}, spline grid {args.spline_nodes}", flush=True)
-        r, dt_out = side_by_side(gait, prob, args.nodes, args.spline_nodes, not args.no_paper, args.paper_max_iter,
+        r, dt_out = side_by_side(gait, prob, args.nodes, args.spline_nodes, methods, args.paper_max_iter,
                                  args.paper_budget)
         rows += r
         outcomes[gait] = (prob, dt_out)
@@ -242,13 +261,14 @@ def main(argv=None) -> int:
     print("\nside by side")
     print_table(rows)
     for gait, (prob, dt_out) in outcomes.items():
-        breakdown(gait, prob, dt_out, args.nodes)
+        if dt_out is not None:
+            breakdown(gait, prob, dt_out, args.nodes)
     if args.json:
         prov = provenance()
         atomic_write_json(args.json, [dict(r, speed=args.speed, nodes=args.nodes, spline_nodes=args.spline_nodes,
                                            git_commit=prov["git_commit"], created=prov["created"]) for r in rows])
         print(f"\nwrote {args.json}")
-    if (args.compile or args.mesh) and "A" in outcomes:
+    if (args.compile or args.mesh) and outcomes.get("A", (None, None))[1] is not None:
         prob, dt_out = outcomes["A"]
         if args.compile:
             sp = dt_out.stages[0]

@@ -57,6 +57,9 @@ def main(argv=None) -> int:
     ap.add_argument("--frac", type=float, default=0.2)
     ap.add_argument("--only", nargs="*", default=None, help="parameter names (default: all)")
     ap.add_argument("--csv", default=None)
+    ap.add_argument("--start", choices=("default", "paper-step"), default="default",
+                    help="base optimum: the pipeline's (default), or released from the optimum with the step "
+                         "fixed at the paper's 0.39 m (the long-step local minimum where one exists)")
     ap.add_argument("--scan", nargs="+", default=None, metavar=("NAME", "VALUE"),
                     help="instead of the table: re-solve at each VALUE of parameter NAME (continuation from the "
                          "base optimum, then each value from the previous one); NAME may also be "
@@ -103,7 +106,12 @@ def run(a) -> int:
         return gait_a(a.speed, biped=b)
 
     t0 = time.perf_counter()
-    out = solve_gait(make(biped), nodes=a.nodes)
+    if a.start == "paper-step":
+        fixed = make(biped)
+        fixed.add_event_constraint("paper_step", lambda e: e.position("sw_toe")[0], lb=0.39, ub=0.39, scale=0.01)
+        out = solve_gait(make(biped), nodes=a.nodes, guess=solve_gait(fixed, nodes=a.nodes))
+    else:
+        out = solve_gait(make(biped), nodes=a.nodes)
     f0 = GaitFeatures.of(out)
     print(f"base: {base}, gait A at {a.speed} m/s, N = {a.nodes} ({time.perf_counter() - t0:.1f} s)")
     print(f"  {f0.line()}  J_NLP {out.final.result.cost:.2f}")

@@ -41,7 +41,9 @@ def test_lagrangian_at_the_optimum_is_the_cost(solved):
 def test_envelope_agrees_with_resolved_optima(solved, parameter, tmp_path):
     biped, out, pt = solved
     p, dJ = envelope_derivative(pt, out, make, BASE, parameter)
-    h = 0.01 * abs(p)
+    # J*(p) is smooth only between changes of the active set: with h = 1 % the re-solved hip yaw
+    # difference gave -360.5 against the envelope's -438.8 (a limit turns inactive within 1 %); 0.2 %
+    h = 0.002 * abs(p)
     J = []
     for sign in (1.0, -1.0):
         b = variant_biped(BASE, parameter.changes(p + sign * h), tmp_path, tag=f"s{sign:+.0f}")
@@ -50,7 +52,8 @@ def test_envelope_agrees_with_resolved_optima(solved, parameter, tmp_path):
         J.append(o.final.result.cost)
     fd = (J[0] - J[1]) / (2 * h)
     assert abs(dJ) > 1.0, "a parameter that matters"
-    # measured: relative error 2e-5 (thigh mass) and 8e-6 (hip yaw range) at h = 1 %
+    # measured (N = 8, h = 0.2 %): thigh mass 31.0476 vs 31.0478, hip yaw range -438.797 vs -438.795
+    # (relative errors 5e-6, 3e-6)
     assert dJ == pytest.approx(fd, rel=2e-3)
 
 

@@ -1,8 +1,8 @@
 """CI reproduction of Fig. 9 (Section V-C) on a reduced sweep: gaits A, B and impactless B at
 0.4, 0.8, 1.2, 1.6, 2.0, 2.4 m/s on a coarse mesh (N = 8, one start per point), each gait's maximum
-speed searched by bisection to 0.1 m/s, each gait seeded at 1 m/s (A from results/gait_A_1.00.json,
-both B from results/sweep/seed_B_1.00_N8.json: a cold start of gait B costs minutes); then the
-paper's claims on the default (calibrated) robot:
+speed searched by bisection to 0.1 m/s, each gait seeded at 1 m/s from the committed results (A from
+results/gait_A_1.00.json, both B from results/gait_B_1.00.json: a cold start of gait B costs
+minutes); then the paper's claims on the default (calibrated) robot:
 
 - A is cheaper at the lowest speed, B from 1 m/s up, with one crossing between them;
 - B reaches a higher maximum speed than A (same actuators);
@@ -26,7 +26,9 @@ from gaitopt.provenance import repo_root  # noqa: E402
 
 SPEEDS = "0.4,0.8,1.2,1.6,2.0,2.4"
 SEED_A = repo_root() / "results" / "gait_A_1.00.json"
-SEED_B = repo_root() / "results" / "sweep" / "seed_B_1.00_N8.json"
+SEED_B = repo_root() / "results" / "gait_B_1.00.json"
+if not (SEED_A.is_file() and SEED_B.is_file()):
+    pytest.skip("needs the committed results of gaits A and B at 1 m/s as seeds", allow_module_level=True)
 
 
 @pytest.fixture(scope="module")

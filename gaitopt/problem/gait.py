@@ -35,6 +35,8 @@ class Phase:
 
     name: str
     duration_bounds: tuple[float, float] = (0.05, 1.5)
+    #: relative weight of this phase in the step fraction sigma (:meth:`GaitProblem.step_fraction`)
+    weight: float = 1.0
 
     def __post_init__(self):
         if self.name not in CONTACT_MODES:
@@ -51,7 +53,8 @@ CONTACT_MODES = ("flat", "toe")
 #: (gait A at 1 m/s: 0.151 s; gait B: 0.075 + 0.049 s, with a lower bound of 0.1 s on the flat
 #: subphase it sat on it).
 FLAT = Phase("flat", duration_bounds=(0.05, 1.5))
-TOE = Phase("toe", duration_bounds=(0.02, 1.0))
+#: the toe subphase is a fifth of the step fraction that the swing clearance profile follows
+TOE = Phase("toe", duration_bounds=(0.02, 1.0), weight=0.25)
 
 
 @dataclass
@@ -90,10 +93,15 @@ class GaitProblem:
 
     def step_fraction(self, phase_index: int, s):
         """The step's normalised time sigma in [0, 1] at phase time s in [0, 1] of phase ``phase_index``:
-        (index + s) / number of phases, each phase an equal share whatever its duration. The swing
-        clearance profile is a function of it; the NLP and the verification both use this definition
-        (a function of the durations would couple every point to them)."""
-        return (phase_index + np.asarray(s, dtype=float)) / len(self.phases)
+        each phase takes a fixed share of [0, 1], its ``weight`` over the phases' total, whatever its
+        duration (gait B: flat 0.8, toe 0.2). The swing clearance profile is a function of it; the NLP
+        and the verification both use this definition. sigma = t / T would couple every point to the
+        durations, which the per-point derivatives do not see; with equal shares the profile peaked at
+        heel-off, 2 cm up 0.04 s before the landing of gait B's optimum, and the foot dipped 0.4 mm
+        below it between the points at N = 8."""
+        w = np.array([p.weight for p in self.phases], dtype=float)
+        start = w[:phase_index].sum()
+        return (start + w[phase_index] * np.asarray(s, dtype=float)) / w.sum()
 
 
 def _check_speed(speed) -> float:
@@ -197,6 +205,25 @@ def with_impact(prob: GaitProblem) -> GaitProblem:
             out.events.remove(name)
     _add_landing(out, impactless=False)
     out.options = {**prob.options, "impactless": False}
+    return out
+
+
+def flat_foot_sibling(prob: GaitProblem) -> GaitProblem:
+    """The same problem (options and user terms kept) with its flat-foot phase only: gait A for gait B,
+    whose optimum is gait B's warm start (:func:`gaitopt.solve.pipeline.solve_gait`). Terms that apply
+    to no remaining phase are dropped, the toe-angle event too, and the rear foot's takeoff is checked
+    at all four corners again."""
+    from copy import copy
+
+    out = copy(prob)
+    out.name = "A" if prob.name == "B" else f"{prob.name}-flat"
+    out.phases = tuple(p for p in prob.phases if not p.toe_free)
+    out.path = Registry({k: t for k, t in prob.path.items.items() if any(t.applies(p.name) for p in out.phases)})
+    out.costs = Registry(dict(prob.costs.items))
+    out.events = Registry({k: t for k, t in prob.events.items.items()
+                           if k not in ("final_toe_angle",) + LANDING_WITH_IMPACT + LANDING_AT_REST})
+    _add_landing(out, bool(prob.options.get("impactless")))
+    out.options = {**prob.options, "toe_angle_range": None}
     return out
 
 

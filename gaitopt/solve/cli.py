@@ -113,7 +113,7 @@ def build_problem(args, gait: str, speed: float):
 def print_stage(stage) -> None:
     """One line as each NLP stage finishes (a solve otherwise prints nothing for tens of seconds)."""
     r = stage.result
-    print(f"  stage {stage.method} (N = {stage.nodes}, {'warm' if stage.warm else 'cold'}): {r.status}, "
+    print(f"  stage {stage.gait} {stage.method} (N = {stage.nodes}, {'warm' if stage.warm else 'cold'}): {r.status}, "
           f"{r.iterations} iterations, {r.wall_time:.1f} s (build {stage.build_time:.1f} s), cost {r.cost:.1f}",
           flush=True)
 

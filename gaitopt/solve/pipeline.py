@@ -37,6 +37,8 @@ SPLINE_WARM_NODES = 8  #: grid intervals of the spline solve that warm-starts dt
 #: (gait B's spline reaches cost 927.6 at a violation of 6e-8 by 600 iterations and then stalls there
 #: for thousands more; dt from that iterate converges in 71)
 SPLINE_WARM_MAX_ITER, WARM_VIOLATION = 500, 1e-4
+#: mesh intervals at which gait B is started from gait A's optimum (then refined to the mesh asked for)
+TOE_FROM_FLAT_NODES = 10
 WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 
 
@@ -50,10 +52,11 @@ class Stage:
     result: NLPResult
     warm: bool = False  #: started from an earlier stage's optimum (else from the first guess)
     compiled: bool = False  #: per-point derivatives compiled to C
+    gait: str = ""  #: the problem this stage solved: "A", "B", "B-impactless" (a gait's warm start may be another's)
 
     def stats(self) -> dict:
         r = self.result
-        return {"method": self.method, "nodes": self.nodes, "warm_start": self.warm, "compiled": self.compiled,
+        return {"gait": self.gait, "method": self.method, "nodes": self.nodes, "warm_start": self.warm, "compiled": self.compiled,
                 "status": r.status, "success": r.success, "iterations": r.iterations, "wall_time_s": r.wall_time,
                 "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation}
@@ -101,7 +104,8 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=
     res = solve(tp)
     interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
     nodes = getattr(method, "N", getattr(method, "M", 0))
-    return Stage(method.name, nodes, tp.build_time, res, warm, compile), tp
+    label = problem.name + ("-impactless" if problem.options.get("impactless") else "")
+    return Stage(method.name, nodes, tp.build_time, res, warm, compile, label), tp
 
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
@@ -133,6 +137,9 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         out = _solve_from(problem, method, nodes, prior, ipopt_options, verify_factor, compile, progress)
         out.stages = prior.stages + out.stages
         return out
+    if method == "dt" and any(p.toe_free for p in problem.phases):  # gait B from gait A's optimum
+        return _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_factor, compile,
+                                     progress)
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
     spline = PaperSpline(spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
@@ -156,6 +163,39 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         _notify(progress, st_dt)
         traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
     return _finish(problem, method, nodes, stages, traj, values, verify_factor)
+
+
+def _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_factor, compile,
+                          progress) -> Outcome:
+    """A gait with a toe phase, warm-started from the optimum of its flat-foot sibling (gait A for
+    gait B): that motion retimed over the subphases (FLAT_SHARE_FROM_FLAT of it flat), the heel rising
+    to TOE_ANGLE_FROM_FLAT in the toe phase (:func:`~gaitopt.transcription.guess.with_toe_rise`).
+
+    The change of gait is made at TOE_FROM_FLAT_NODES intervals, then refined to ``nodes`` from that
+    optimum. Why not the spline stage: at 1 m/s gait B's spline had not converged after 500 iterations
+    (a violation of 1e-3 left), and dt from the first guess had not after 130 (its duals grew to 1e13).
+    From gait A's optimum dt converged in 105 iterations at N = 10 to a verified optimum 22 % cheaper
+    than gait A's; at N = 20 directly it crept down by small regularised steps (cost 0.85 -> 0.75 of
+    J_REF in iterations 120-160), while N = 20 from the N = 10 optimum converged in about 150."""
+    from gaitopt.problem.gait import flat_foot_sibling
+    from gaitopt.solve.warm import WarmStart, retimed
+    from gaitopt.transcription.guess import FLAT_SHARE_FROM_FLAT, with_toe_rise
+
+    prior = solve_gait(flat_foot_sibling(problem), "dt", nodes, spline_nodes, ipopt_options, verify_factor,
+                       compile, progress=progress)
+    shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
+              for ph in problem.phases}
+    base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
+    traj = with_toe_rise(problem, base.trajectory)
+    coarse = min(nodes, TOE_FROM_FLAT_NODES)
+    out = _solve_from(problem, "dt", coarse, WarmStart(traj, impact_guess(problem, traj)), ipopt_options,
+                      verify_factor, compile, progress)
+    stages = prior.stages + out.stages
+    if coarse < nodes:  # mesh continuation: the finer mesh from the coarse optimum
+        out = _solve_from(problem, "dt", nodes, out, ipopt_options, verify_factor, compile, progress)
+        stages += out.stages
+    out.stages = stages
+    return out
 
 
 def usable_warm_start(result) -> bool:

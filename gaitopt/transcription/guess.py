@@ -67,6 +67,8 @@ def double_support(problem, step_length: float, step_width: float | None = None,
 #: first guess of a gait with a toe phase: the flat subphase's share of the step, and the final toe
 #: angle (rad); the paper's gait B at 1 m/s: 0.18 s of 0.42 s, 36.9 deg
 FLAT_SHARE, TOE_ANGLE = 0.45, 0.35
+#: gait B from a flat-foot optimum: the flat subphase's share, and the final toe angle (rad, 6 deg)
+FLAT_SHARE_FROM_FLAT, TOE_ANGLE_FROM_FLAT = 0.6, 0.105
 
 
 def swing_trajectory(problem, step_length: float | None = None, duration: float | None = None,
@@ -120,3 +122,30 @@ def impact_guess(problem, trajectory: Trajectory) -> dict:
     q, v, _ = trajectory.sample(np.array([trajectory.T]))
     Vp, imp = problem.dyn.impact(q[0], v[0])
     return {"impact.V_plus": np.array(Vp), "impact.impulse": np.array(imp)}
+
+
+def with_toe_rise(problem, trajectory: Trajectory, angle: float = TOE_ANGLE_FROM_FLAT) -> Trajectory:
+    """``trajectory`` (whose phases are the problem's) with the stance heel rising in its toe phase: q0
+    goes from 0 at heel-off to ``angle`` rad at the impact (minimum-jerk) and the stance ankle pitch
+    turns back by as much, so that the shank keeps its orientation. The start of gait B from a flat-foot
+    optimum (gait A's, retimed over the two subphases): the body's motion is kept, and the final toe
+    angle starts inside its range."""
+    names = list(problem.phase_names())
+    if names[-1] != "toe" or list(trajectory.durations) != names:
+        raise ValueError("with_toe_rise: the trajectory's last phase must be the problem's toe phase")
+    Tr = trajectory.durations["toe"]
+    Tf = trajectory.T - Tr
+    k = list(problem.biped.joint_names).index("st_ankle_pitch")
+
+    def sampler(t):
+        q, v, a = (np.array(x, dtype=float) for x in trajectory.sample(t))
+        r = np.clip((np.asarray(t, dtype=float) - Tf) / Tr, 0.0, 1.0)
+        rise = np.array([angle * (10 * r**3 - 15 * r**4 + 6 * r**5),
+                         angle * (30 * r**2 - 60 * r**3 + 30 * r**4) / Tr,
+                         angle * (60 * r - 180 * r**2 + 120 * r**3) / Tr**2])
+        for x, d in zip((q, v, a), rise):
+            x[:, 0] += d
+            x[:, k] -= d
+        return q, v, a
+
+    return Trajectory(dict(trajectory.durations), sampler, trajectory.nodes)

@@ -26,6 +26,13 @@ from gaitopt.transcription.compiled import compile_functions
 from gaitopt.transcription.layout import Layout
 
 J_REF = 1000.0  # N^2.m.s, cost scale: the paper's costs are a few thousand
+#: Ipopt's "acceptable" stop: 10 consecutive iterates with the scaled KKT error below 1e-4, the
+#: constraints satisfied to 1e-8 (scaled) and the objective changing by less than 1e-5 (relative) per
+#: iteration. Gait B at N = 20 otherwise crept along a flat valley for hundreds of iterations of
+#: tiny full steps (cost 459.61 -> 459.58 in iterations 540-550, dual infeasibility 8e-6 throughout).
+#: The return status says which stop it was; the verification checks feasibility independently.
+ACCEPTABLE = {"ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10, "ipopt.acceptable_constr_viol_tol": 1e-8,
+              "ipopt.acceptable_obj_change_tol": 1e-5}
 
 
 @dataclass
@@ -192,7 +199,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     J = ca.sum1(terms) / J_REF
     gx = ca.vertcat(*g)
     opts = {"ipopt.print_level": 0, "print_time": False, "record_time": True, "ipopt.max_iter": 3000,
-            "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes"}
+            "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes", **ACCEPTABLE}
     if nodes:
         opts["hess_lag"] = _hessian(x, J, gx.numel(), rest, nodes, layout)
         opts["jac_g"] = _jacobian(x, gx, rows, rest, nodes, layout)

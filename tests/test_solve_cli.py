@@ -18,6 +18,11 @@ BAD = [
     (["--gait", "A", "--speed", "1.0", "--clearance", "-0.01"], "--clearance"),
     (["--gait", "A", "--speed", "1.0", "--max-step-width", "-0.1"], "--max-step-width"),
     (["--gait", "A", "--speed", "1.0", "--max-step-width", "nan"], "--max-step-width"),
+    (["--gait", "Z", "--impactless", "--speed", "1.0"], "unknown gait"),
+    (["--gait", "B", "--speed", "1.0", "--toe-angle-range", "5:95"], "--toe-angle-range"),
+    (["--gait", "B", "--speed", "1.0", "--toe-angle-range=-1:45"], "--toe-angle-range"),
+    (["--gait", "B", "--speed", "1.0", "--toe-angle-range", "30:10"], "--toe-angle-range"),
+    (["--gait", "B", "--speed", "1.0", "--toe-angle-range", "abc"], "--toe-angle-range"),
 ]
 
 

@@ -32,8 +32,11 @@ def outcome_to_dict(outcome) -> dict:
     """The JSON-ready dict of a solve :class:`~gaitopt.solve.pipeline.Outcome`."""
     prob, rep, fin = outcome.problem, outcome.report, outcome.final
     biped = prob.biped
-    mean, mean_cont, share = vertical_force_means(rep.t, np.asarray(rep.wrench)[:, 2], float(rep.impact["impulse"][2]),
-                                                  biped.mass * biped.gravity)
+    # the continuous part from the verification's own quadrature (Simpson per phase on the fine grid):
+    # a trapezoid rule here put the momentum balance 1.8e-3 off on a gait A at N = 10
+    I_z, T = float(rep.impact["impulse"][2]), float(rep.t[-1] - rep.t[0])
+    mean_cont = float(rep.mean_vertical_grf)
+    mean, share = mean_cont + I_z / T, I_z / (biped.mass * biped.gravity * T)
     durations = {"flat": 0.0, "toe": 0.0}
     durations.update(outcome.trajectory.durations)
     stats = fin.stats()

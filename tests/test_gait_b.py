@@ -1,8 +1,8 @@
-"""Gait B end to end on a coarse mesh: the toe-rotation subphase and its impact; the impactless
-variant's problem.
+"""Gait B end to end on a coarse mesh: the toe-rotation subphase and its impact, and the impactless
+variant (warm-started from gait B's optimum).
 
-One solve (gait A's pipeline, then gait B from its optimum) shared by the module's tests; the
-verification re-checks it with Pinocchio on a 4x finer grid.
+The solves are shared by the module's tests; the verification re-checks each with Pinocchio on a 4x
+finer grid.
 """
 
 import numpy as np
@@ -19,6 +19,12 @@ NODES = 8
 @pytest.fixture(scope="module")
 def outcome_b():
     return solve_gait(gait_b(1.0), method="dt", nodes=NODES)
+
+
+@pytest.fixture(scope="module")
+def outcome_free(outcome_b):
+    return solve_gait(gait_b(1.0, impactless=True, biped=outcome_b.problem.biped, dyn=outcome_b.problem.dyn),
+                      method="dt", nodes=NODES, guess=outcome_b)
 
 
 def test_gait_b_converges_and_verifies(outcome_b):
@@ -58,13 +64,13 @@ def test_impactless_problem(outcome_b):
     """The impactless variant's landing: at rest instead of from above with the rear foot taking off,
     and ``with_impact`` (its warm start) restores the landing of gait B. Gait B's optimum lands with
     the swing foot moving, so the impactless problem's verification rejects it on landing_at_rest.
-    (The impactless solve itself does not converge on this robot yet: see the README.)"""
+    It has no impulse-cone row: at a zero impulse the smoothed cone cannot hold."""
     from gaitopt.problem.gait import with_impact
     from gaitopt.verify import verify
 
     free = gait_b(1.0, impactless=True, biped=outcome_b.problem.biped, dyn=outcome_b.problem.dyn)
     assert "landing_at_rest" in free.events
-    assert "rear_takeoff" not in free.events and "landing_approach" not in free.events
+    assert not {"rear_takeoff", "landing_approach", "impulse"} & set(free.events.names())
     back = with_impact(free)
     assert set(back.events.names()) == set(outcome_b.problem.events.names())
     assert back.options["impactless"] is False and free.options["impactless"] is True
@@ -72,3 +78,14 @@ def test_impactless_problem(outcome_b):
     rep = verify(free, outcome_b.trajectory, v["impact.V_plus"].ravel(), v["impact.impulse"].ravel())
     assert "landing_at_rest" in rep.failed()
     assert rep.violations["landing_at_rest"].value > 1.0  # more than 1 cm/s or 0.01 rad/s
+
+
+def test_impactless_variant(outcome_b, outcome_free):
+    out = outcome_free
+    assert out.status == "optimal", out.report.summary()
+    imp = np.asarray(out.report.impact["impulse"])
+    mg = out.problem.biped.mass * out.problem.biped.gravity
+    assert np.max(np.abs(imp[:3])) <= 1e-6 * mg * out.trajectory.T  # no impulse (Pinocchio's impact map)
+    # no impulse: at least as costly as gait B, else B's solve found a worse local minimum
+    assert out.report.cost >= outcome_b.report.cost * (1 - 1e-3)
+    assert outcome_to_dict(out)["options"]["impactless"] is True

@@ -72,8 +72,9 @@ def test_b_reaches_a_higher_maximum_speed(sweep):
     assert a is not None and b is not None and b > a, f"v_max A = {a}, B = {b} m/s"
 
 
-@pytest.mark.xfail(strict=True, reason="impactless gait B does not converge on this robot yet (issue 6): no "
-                   "verified impactless point in the sweep (measured 2026-12-15, a914e3b)")
+@pytest.mark.xfail(strict=True, reason="does not hold on this robot: impactless gait B costs 2.5x gait B at 1 m/s "
+                   "(N = 10: 1163.0 against 459.4, 2026-12-15); before the impulse cone was dropped from the "
+                   "impactless landing no impactless point converged at all")
 def test_impactless_b_costs_little_more_than_b_below_1_9(sweep):
     v, jb, ji = common(sweep, "B", "B-impactless")
     rel = [(x, (i - b) / b) for x, b, i in zip(v, jb, ji) if x < 1.9]

@@ -149,7 +149,7 @@ def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_r
                  lib.toe_angle_limits(biped), lib.swing_clearance(biped, clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
-    for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped), lib.impulse_validity(biped)):
+    for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped)):
         prob.events.add(term)
     _add_landing(prob, impactless)
     prob.events.add(lib.periodicity())
@@ -179,16 +179,20 @@ def _check_toe_range(rng, biped) -> tuple[float, float]:
     return lo, hi
 
 
-LANDING_WITH_IMPACT = ("landing_approach", "rear_takeoff")
+LANDING_WITH_IMPACT = ("impulse", "landing_approach", "rear_takeoff")
 LANDING_AT_REST = ("landing_at_rest",)
 
 
 def _add_landing(prob: GaitProblem, impactless: bool) -> None:
-    """The landing's events: at rest (impactless), or from above with the rear foot taking off."""
+    """The landing's events: at rest (impactless), or with an impulse inside the friction cone, from
+    above, with the rear foot taking off. The impulse's cone is not imposed on an impactless landing:
+    the impulse is then zero, where the cone, smoothed on the safe side (mu I_z - sqrt(I_x^2 + I_y^2 +
+    eps^2) >= 0), cannot hold; with it, no impactless solve converged."""
     if impactless:
         prob.events.add(lib.landing_at_rest())
         return
     rear = lib.TOE_CORNERS if prob.phases[-1].toe_free else lib.STANCE_CORNERS
+    prob.events.add(lib.impulse_validity(prob.biped))
     prob.events.add(lib.landing_approach())
     prob.events.add(lib.rear_foot_takeoff(rear))
 

@@ -96,12 +96,14 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
     residual| that passes.
     """
     biped = problem.biped
+    Vp_solver = None if V_plus is None else np.asarray(V_plus, dtype=float).ravel()
+    imp_solver = None if impulse is None else np.asarray(impulse, dtype=float).ravel()
     S = sample(problem, trajectory, factor)
     ctx = Context(problem, biped, Kinematics(biped))
     violations = _path_violations(S, ctx)
     imp = ev.recompute_impact(biped, S.q[-1], S.v[-1], S.q[0], S.v[0], S.T)
     notes: list[str] = []
-    violations.update(_event_violations(ctx, imp, V_plus, impulse, notes))
+    violations.update(_event_violations(ctx, imp, Vp_solver, imp_solver, notes))
     for term in list(problem.path) + list(problem.events):
         if term.name in violations and getattr(term, "verify_tolerance", None) is not None:
             violations[term.name].tolerance = float(term.verify_tolerance)
@@ -119,8 +121,6 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
                                             _user_cost(S, ctx, term) / d if d > 0 else math.nan)
                   for term in problem.costs}
     residual = (int_fz + imp.impulse[2] - mg * S.T) / (mg * S.T)
-    Vp_solver = None if V_plus is None else np.asarray(V_plus, dtype=float).ravel()
-    imp_solver = None if impulse is None else np.asarray(impulse, dtype=float).ravel()
     impact = {"impulse": imp.impulse, "V_plus": imp.V_plus, "v_minus": imp.v_end.copy(), "v_plus": imp.v_next,
               "V_plus_solver": Vp_solver, "impulse_solver": imp_solver}
     report = VerificationReport(
@@ -177,10 +177,10 @@ def _drift_violations(ctx, trajectory) -> dict[str, Violation]:
     return out
 
 
-def _event_violations(ctx, imp, V_plus, impulse, notes) -> dict[str, Violation]:
+def _event_violations(ctx, imp, Vs, Is, notes) -> dict[str, Violation]:
+    """Every event term at the recomputed impact; ``Vs``, ``Is``: the optimiser's V+ (20,) and impulse
+    (6,) as flat arrays, or None."""
     out = {}
-    Vs = None if V_plus is None else np.asarray(V_plus, dtype=float).ravel()
-    Is = None if impulse is None else np.asarray(impulse, dtype=float).ravel()
     for term in ctx.problem.events:
         if term.check == "impact":
             res = ev.impact_comparison(imp, Vs, Is)

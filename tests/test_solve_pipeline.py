@@ -18,3 +18,35 @@ def test_dt_starts_cold_when_the_spline_stage_fails(monkeypatch):
     assert not spline.result.success and spline.result.iterations == 3
     assert dt.result.success and not dt.warm and dt.stats()["warm_start"] is False
     assert out.status == "optimal", out.report.summary()
+
+
+def test_impactless_is_solved_coarse_from_the_impact_gait_then_refined(monkeypatch):
+    """The mesh schedule of an impactless solve without a guess: the gait with an impact and the
+    impactless gait at IMPACTLESS_FROM_NODES, then the impactless gait at the mesh asked for."""
+    from types import SimpleNamespace
+
+    from gaitopt.problem import gait_b
+
+    calls = []
+
+    def fake_stage(label, nodes):
+        return SimpleNamespace(gait=label, nodes=nodes)
+
+    def fake_flat_foot(problem, nodes, *args):
+        calls.append(("B", nodes))
+        return SimpleNamespace(stages=[fake_stage("B", nodes)], trajectory=None, values={})
+
+    def fake_from(problem, method, nodes, guess, *args):
+        label = "B-impactless" if problem.options.get("impactless") else "B"
+        calls.append((label, nodes))
+        return SimpleNamespace(stages=[fake_stage(label, nodes)], trajectory=None, values={})
+
+    monkeypatch.setattr(pipeline, "_solve_from_flat_foot", fake_flat_foot)
+    monkeypatch.setattr(pipeline, "_solve_from", fake_from)
+    coarse = pipeline.IMPACTLESS_FROM_NODES
+    out = pipeline.solve_gait(gait_b(1.0, impactless=True), method="dt", nodes=2 * coarse)
+    assert calls == [("B", coarse), ("B-impactless", coarse), ("B-impactless", 2 * coarse)]
+    assert [(s.gait, s.nodes) for s in out.stages] == calls
+    calls.clear()
+    pipeline.solve_gait(gait_b(1.0, impactless=True), method="dt", nodes=coarse - 2)  # no refinement
+    assert calls == [("B", coarse - 2), ("B-impactless", coarse - 2)]

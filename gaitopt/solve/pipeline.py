@@ -39,6 +39,8 @@ SPLINE_WARM_NODES = 8  #: grid intervals of the spline solve that warm-starts dt
 SPLINE_WARM_MAX_ITER, WARM_VIOLATION = 500, 1e-4
 #: mesh intervals at which gait B is started from gait A's optimum (then refined to the mesh asked for)
 TOE_FROM_FLAT_NODES = 10
+#: mesh intervals at which an impactless gait is started from the same gait with an impact (then refined)
+IMPACTLESS_FROM_NODES = 10
 WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 
 
@@ -120,8 +122,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     come from another speed or mesh). ``progress``: called with each :class:`Stage` as it finishes.
 
     An impactless problem without a guess is warm-started from the same gait with an impact (its
-    stages come first in the outcome): the impactless landing from the first guess converged poorly
-    (gait A: not in 17 minutes)."""
+    stages come first in the outcome), at a coarse mesh and then refined (:func:`_solve_from_impact`):
+    the impactless landing from the first guess converged poorly (gait A: not in 17 minutes)."""
     if method not in METHODS:
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
@@ -130,13 +132,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     if guess is not None:
         return _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress)
     if problem.options.get("impactless"):  # from the same gait with an impact: an easier start
-        from gaitopt.problem.gait import with_impact
-
-        prior = solve_gait(with_impact(problem), method, nodes, spline_nodes, ipopt_options, verify_factor,
-                           compile, progress=progress)
-        out = _solve_from(problem, method, nodes, prior, ipopt_options, verify_factor, compile, progress)
-        out.stages = prior.stages + out.stages
-        return out
+        return _solve_from_impact(problem, method, nodes, spline_nodes, ipopt_options, verify_factor, compile,
+                                  progress)
     if method == "dt" and any(p.toe_free for p in problem.phases):  # gait B from gait A's optimum
         return _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_factor, compile,
                                      progress)
@@ -187,12 +184,37 @@ def _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_fa
               for ph in problem.phases}
     base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
     traj = with_toe_rise(problem, base.trajectory)
-    coarse = min(nodes, TOE_FROM_FLAT_NODES)
-    out = _solve_from(problem, "dt", coarse, WarmStart(traj, impact_guess(problem, traj)), ipopt_options,
-                      verify_factor, compile, progress)
-    stages = prior.stages + out.stages
-    if coarse < nodes:  # mesh continuation: the finer mesh from the coarse optimum
-        out = _solve_from(problem, "dt", nodes, out, ipopt_options, verify_factor, compile, progress)
+    return _coarse_then_fine(problem, "dt", min(nodes, TOE_FROM_FLAT_NODES), nodes,
+                             WarmStart(traj, impact_guess(problem, traj)), prior.stages, ipopt_options,
+                             verify_factor, compile, progress)
+
+
+def _solve_from_impact(problem, method, nodes, spline_nodes, ipopt_options, verify_factor, compile,
+                       progress) -> Outcome:
+    """An impactless problem, warm-started from the optimum of the same gait with an impact
+    (:func:`~gaitopt.problem.gait.with_impact`), both at IMPACTLESS_FROM_NODES intervals (dt), then the
+    impactless optimum refined to ``nodes``.
+
+    Why the coarse mesh: at 1 m/s, impactless gait B at N = 10 from gait B's N = 10 optimum converged in
+    128 iterations; at N = 20 from gait B's N = 20 optimum it had not converged after 5 minutes (the
+    change of landing is a large move, made cheaply where the NLP is small)."""
+    from gaitopt.problem.gait import with_impact
+
+    coarse = min(nodes, IMPACTLESS_FROM_NODES) if method == "dt" else nodes
+    prior = solve_gait(with_impact(problem), method, coarse, spline_nodes, ipopt_options, verify_factor,
+                       compile, progress=progress)
+    return _coarse_then_fine(problem, method, coarse, nodes, prior, prior.stages, ipopt_options, verify_factor,
+                             compile, progress)
+
+
+def _coarse_then_fine(problem, method, coarse, nodes, guess, earlier, ipopt_options, verify_factor, compile,
+                      progress) -> Outcome:
+    """Mesh continuation: ``problem`` at ``coarse`` intervals from ``guess``, then at ``nodes`` from that
+    optimum if finer; the outcome's stages are ``earlier`` followed by these."""
+    out = _solve_from(problem, method, coarse, guess, ipopt_options, verify_factor, compile, progress)
+    stages = list(earlier) + out.stages
+    if coarse < nodes:
+        out = _solve_from(problem, method, nodes, out, ipopt_options, verify_factor, compile, progress)
         stages += out.stages
     out.stages = stages
     return out

@@ -2,7 +2,7 @@
 
     python scripts/benchmark.py [--gaits A,B] [--nodes 20] [--speed 1.0] [--json PATH]
         [--methods paper,spline,dt,dt-compiled,dt-cold] [--paper-max-iter 2000] [--paper-budget 1800]
-        [--no-paper] [--compile] [--mesh]
+        [--no-paper] [--compile] [--mesh] [--continuation K]
 
 For each gait, from the same first guess (inverse kinematics of the double support), to a verified
 optimum (gaitopt.verify, Pinocchio on a 4x finer grid), one row per method:
@@ -38,10 +38,9 @@ from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_json, check_writable
 from gaitopt.problem import GAITS
 from gaitopt.provenance import provenance
-from gaitopt.solve.pipeline import SPLINE_WARM_NODES, _stage, solve_gait, warm_values
+from gaitopt.solve.pipeline import SPLINE_WARM_NODES, solve_gait
+from gaitopt.solve.reuse import NLPCache
 from gaitopt.transcription.guess import impact_guess, swing_trajectory
-from gaitopt.transcription.hermite_simpson import HermiteSimpson
-from gaitopt.verify import verify
 
 #: Ipopt's own defaults, overriding the pipeline's warm-start options for the cold row
 COLD_START = {"ipopt.mu_init": 0.1, "ipopt.bound_push": 0.01, "ipopt.bound_frac": 0.01}
@@ -62,8 +61,13 @@ def _row(gait, method, build, solve, iters, evals, cost, verified, pipeline, **e
 
 
 def _ipopt_evals(stages):
-    counts = [getattr(st.result, "timing", {}).get("n_call_nlp_f") for st in stages]
+    counts = [st.result.ipopt_stats.get("n_call_nlp_f") for st in stages]
     return None if any(c is None for c in counts) else int(sum(counts))
+
+
+def _warm(trajectory, values):
+    """A guess for solve_gait: a trajectory and the values it carries (V+, impulse)."""
+    return SimpleNamespace(trajectory=trajectory, values=values)
 
 
 def _timed_solve(gait, label, prob, **kw) -> tuple[dict, object]:
@@ -74,7 +78,8 @@ def _timed_solve(gait, label, prob, **kw) -> tuple[dict, object]:
     row = _row(gait, label, sum(st.build_time for st in out.stages), sum(st.result.wall_time for st in out.stages),
                sum(st.result.iterations for st in out.stages), _ipopt_evals(out.stages), out.report.cost,
                out.status == "optimal", wall,
-               cost_nlp=fin.result.cost, status=out.status, pipeline_cpu_s=cpu, stages=[st.stats() for st in out.stages])
+               cost_nlp=fin.result.cost, status=out.status, pipeline_cpu_s=cpu, final_solve_s=fin.result.wall_time,
+               final_iterations=fin.result.iterations, stages=[st.stats() for st in out.stages])
     return row, out
 
 
@@ -97,30 +102,33 @@ def _paper(gait, prob, nodes, max_iter, budget) -> tuple[dict, object]:
 
 
 def side_by_side(gait, prob, nodes, spline_nodes, methods, max_iter, budget) -> tuple[list[dict], object]:
-    rows, dt_out = [], None
+    rows, dts = [], {}  # dts: method -> Outcome of the dt rows
     if "paper" in methods:
         rows.append(_paper(gait, prob, spline_nodes, max_iter, budget)[0])
     if "spline" in methods:
         rows.append(_timed_solve(gait, "spline", prob, method="spline", nodes=spline_nodes)[0])
     if "dt" in methods:
-        row, dt_out = _timed_solve(gait, "dt", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes)
+        row, dts["dt"] = _timed_solve(gait, "dt", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes)
         rows.append(row)
     if "dt-compiled" in methods:
-        rows.append(_timed_solve(gait, "dt-compiled", prob, method="dt", nodes=nodes, spline_nodes=spline_nodes,
-                                 compile=True)[0])
+        row, dts["dt-compiled"] = _timed_solve(gait, "dt-compiled", prob, method="dt", nodes=nodes,
+                                               spline_nodes=spline_nodes, compile=True)
+        rows.append(row)
     if "dt-cold" not in methods:
-        return rows, dt_out
+        return rows, dts
 
     t0, c0 = time.perf_counter(), _cpu()  # dt-cold: the pipeline's dt stage from the first guess, Ipopt's default start
     first = swing_trajectory(prob)
-    cold = solve_gait(prob, method="dt", nodes=nodes, guess=SimpleNamespace(trajectory=first,
-                      values=impact_guess(prob, first)), ipopt_options=COLD_START)
+    cold = solve_gait(prob, method="dt", nodes=nodes, guess=_warm(first, impact_guess(prob, first)),
+                      ipopt_options=COLD_START)
     fin = cold.final
     rows.append(_row(gait, "dt-cold", fin.build_time, fin.result.wall_time, fin.result.iterations,
                      _ipopt_evals(cold.stages), cold.report.cost, cold.status == "optimal",
                      time.perf_counter() - t0, cost_nlp=fin.result.cost, status=cold.status,
-                     pipeline_cpu_s=_cpu() - c0))
-    return rows, dt_out
+                     pipeline_cpu_s=_cpu() - c0, final_solve_s=fin.result.wall_time,
+                     final_iterations=fin.result.iterations))
+    dts["dt-cold"] = cold
+    return rows, dts
 
 
 def print_table(rows) -> None:
@@ -140,37 +148,30 @@ def print_table(rows) -> None:
                       f"{p['pipeline_cpu_s'] / o['pipeline_cpu_s']:.1f}x cpu; cost {m} / paper = {o['cost'] / p['cost']:.3f}")
 
 
-def breakdown(gait, prob, dt_out, nodes) -> list[dict]:
-    """Ipopt's timing statistics of one warm-started dt solve (from the spline stage of ``dt_out``), per
-    iteration: function, gradient, Jacobian and Hessian evaluations, and the rest (MUMPS and Ipopt), as
-    wall time and as CPU time (``t_proc_*``: steadier on a shared machine)."""
-    sp = dt_out.stages[0]
-    traj = _spline_trajectory(prob, sp)
+def breakdown(gait, outcomes: dict, nodes) -> list[dict]:
+    """Ipopt's timing statistics of the final dt stage of each dt row (``outcomes``: method -> Outcome),
+    per iteration: function, gradient, Jacobian and Hessian evaluations, and the rest (MUMPS and
+    Ipopt), as wall time and as CPU time (``t_proc_*``: steadier on a shared machine)."""
     out = []
-    print(f"\ngait {gait}: dt (warm, N = {nodes}) per Ipopt iteration, ms (Ipopt's timing statistics)")
-    print(f"{'':<19}{'iter':>6}{'total':>9}" + "".join(f"{t[4:]:>10}" for t in TIMERS) + f"{'rest':>9}"
+    print(f"\ngait {gait}: the final dt stage (warm, N = {nodes}) per Ipopt iteration, ms (Ipopt's timing statistics)")
+    print(f"{'':<22}{'iter':>6}{'total':>9}" + "".join(f"{t[4:]:>10}" for t in TIMERS) + f"{'rest':>9}"
           + "  calls f/g/grad_f/jac_g/hess_l")
-    for compiled in (False, True):
-        st, tp = _stage(prob, HermiteSimpson(nodes), traj, warm_values(sp.result.values), warm=True, compile=compiled)
-        s = tp.solver.stats()
+    for method, dt_out in outcomes.items():
+        st = dt_out.final
+        s = st.result.ipopt_stats
         n = max(st.result.iterations, 1)
-        row = dict(gait=gait, compiled=compiled, iterations=n, **{f"n_call_{t}": s[f"n_call_{t}"] for t in TIMERS})
+        row = dict(gait=gait, method=method, compiled=st.compiled, iterations=n,
+                   **{f"n_call_{t}": s.get(f"n_call_{t}", 0) for t in TIMERS})
         for clock in ("wall", "proc"):
             total = s[f"t_{clock}_total"]
-            parts = {t: s[f"t_{clock}_{t}"] for t in TIMERS}
+            parts = {t: s.get(f"t_{clock}_{t}", 0.0) for t in TIMERS}
             rest = total - sum(parts.values())
-            label = f"{'compiled' if compiled else 'interpreted'} {clock}"
-            print(f"{label:<19}{n:6d}{1e3 * total / n:9.1f}" + "".join(f"{1e3 * parts[t] / n:10.2f}" for t in TIMERS)
-                  + f"{1e3 * rest / n:9.1f}  " + "/".join(str(s[f"n_call_{t}"]) for t in TIMERS))
+            label = f"{method} {clock}"
+            print(f"{label:<22}{n:6d}{1e3 * total / n:9.1f}" + "".join(f"{1e3 * parts[t] / n:10.2f}" for t in TIMERS)
+                  + f"{1e3 * rest / n:9.1f}  " + "/".join(str(s.get(f"n_call_{t}", 0)) for t in TIMERS))
             row.update({f"t_{clock}_total": total, f"t_{clock}_rest": rest, **{f"t_{clock}_{t}": parts[t] for t in TIMERS}})
         out.append(row)
     return out
-
-
-def _spline_trajectory(prob, stage):
-    from gaitopt.transcription.spline import PaperSpline
-
-    return PaperSpline(stage.nodes).trajectory(prob, stage.result.values)
 
 
 def compare_compiled(prob, traj, values, nodes: int, repeats: int = 3) -> None:
@@ -184,9 +185,8 @@ def compare_compiled(prob, traj, values, nodes: int, repeats: int = 3) -> None:
         try:
             for _ in range(repeats):
                 for compiled in (False, True):
-                    st, tp = _stage(prob, HermiteSimpson(nodes), traj, warm_values(values), warm=True,
-                                    compile=compiled)
-                    t = tp.solver.stats()
+                    st = solve_gait(prob, "dt", nodes, guess=_warm(traj, values), compile=compiled).final
+                    t = st.result.ipopt_stats
                     print(f"{'compiled' if compiled else 'interpreted':<14} {st.build_time:8.2f} "
                           f"{st.result.wall_time:8.2f} {st.result.iterations:6d} {t['t_wall_nlp_hess_l']:8.2f} "
                           f"{t['t_wall_nlp_jac_g']:8.2f} {st.result.cost:12.3f}")
@@ -197,21 +197,46 @@ def compare_compiled(prob, traj, values, nodes: int, repeats: int = 3) -> None:
                 os.environ["GAITOPT_CACHE"] = old
 
 
+def continuation(gait, dt_out, k: int, step: float = 0.1) -> list[dict]:
+    """K sweep points after ``dt_out``'s speed, each from the previous one's optimum, twice: the NLP
+    rebuilt at each speed, and reused from an :class:`NLPCache` (speed = the NLP's parameter p; the
+    cache's first point builds it, as a sweep worker's first point does). Prints per point: build,
+    Ipopt and total wall time (the total includes the verification)."""
+    prob0 = dt_out.problem
+    factory = GAITS[prob0.name]
+    print(f"\ngait {gait}: sweep points warm-started from the previous speed, N = {dt_out.nodes}")
+    print(f"{'speed':>6} {'NLP':<8} {'build s':>8} {'solve s':>8} {'iter':>5} {'total s':>8} {'cost':>10}  status")
+    rows = []
+    for mode in ("rebuilt", "reused"):
+        cache = NLPCache() if mode == "reused" else None
+        prev = dt_out
+        for i in range(1, k + 1):
+            v = round(prob0.speed + i * step, 6)
+            prob = factory(v, biped=prob0.biped, dyn=prob0.dyn, **prob0.options)
+            t0 = time.perf_counter()
+            out = solve_gait(prob, "dt", dt_out.nodes, guess=prev, cache=cache)
+            total = time.perf_counter() - t0
+            st = out.final
+            print(f"{v:6.2f} {mode:<8} {st.build_time:8.2f} {st.result.wall_time:8.2f} {st.result.iterations:5d} "
+                  f"{total:8.2f} {out.report.cost:10.2f}  {out.status}")
+            rows.append(dict(gait=gait, speed=v, nlp=mode, build_s=st.build_time, solve_s=st.result.wall_time,
+                             iterations=st.result.iterations, total_s=total, cost=out.report.cost, status=out.status))
+            prev = out
+    return rows
+
+
 def mesh_convergence(prob, dt_out, nodes: int) -> None:
     print("\nmesh convergence (dt, each level warm-started from the previous optimum)")
     print(f"{'N':>4} {'cost (NLP)':>12} {'cost (Pinocchio)':>17} {'max violation':>14} {'T s':>8} {'iter':>6}"
           "  worst constraint")
-    prev, st = dt_out.trajectory, dt_out.final
+    out = dt_out
     for N in (nodes, 2 * nodes, 4 * nodes):
-        m = HermiteSimpson(N)
         if N != nodes:
-            st, _ = _stage(prob, m, prev, warm_values(st.result.values), warm=True)
-        traj = m.trajectory(prob, st.result.values)
-        rep = verify(prob, traj, st.result.values["impact.V_plus"].ravel(), st.result.values["impact.impulse"].ravel())
+            out = solve_gait(prob, "dt", N, guess=out)
+        st, rep, traj = out.final, out.report, out.trajectory
         worst = max(rep.violations.values(), key=lambda v: v.value)
         print(f"{N:4d} {st.result.cost:12.4f} {rep.cost:17.4f} {rep.max_violation:14.2e} {traj.T:8.4f} "
               f"{st.result.iterations:6d}  {worst.name} ({worst.where})")
-        prev = traj
 
 
 def main(argv=None) -> int:
@@ -230,6 +255,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="PATH", help="write the side-by-side rows as JSON")
     ap.add_argument("--compile", action="store_true", help="also compare interpreted and compiled dt at 2N (gait A)")
     ap.add_argument("--mesh", action="store_true", help="also refine the dt optimum to 2N and 4N (gait A)")
+    ap.add_argument("--continuation", type=int, default=0, metavar="K",
+                    help="also time K sweep points of each gait, each warm-started from the previous speed "
+                         "(+0.1 m/s), with the NLP rebuilt and with it reused (speed as the NLP's parameter)")
     args = ap.parse_args(argv)
     try:
         gaits = [g.strip().upper() for g in args.gaits.split(",") if g.strip()]
@@ -253,23 +281,33 @@ def main(argv=None) -> int:
     for gait in gaits:
         prob = GAITS[gait](args.speed)
         print(f"gait {gait} at {args.speed} m/s: dt N = {args.nodes}, spline grid {args.spline_nodes}", flush=True)
-        r, dt_out = side_by_side(gait, prob, args.nodes, args.spline_nodes, methods, args.paper_max_iter,
-                                 args.paper_budget)
+        r, dts = side_by_side(gait, prob, args.nodes, args.spline_nodes, methods, args.paper_max_iter,
+                              args.paper_budget)
         rows += r
-        outcomes[gait] = (prob, dt_out)
+        outcomes[gait] = (prob, dts)
         print_table(r)
     print("\nside by side")
     print_table(rows)
-    for gait, (prob, dt_out) in outcomes.items():
-        if dt_out is not None:
-            breakdown(gait, prob, dt_out, args.nodes)
+    per_iteration = []
+    for gait, (prob, dts) in outcomes.items():
+        if dts:
+            per_iteration += breakdown(gait, dts, args.nodes)
+    if args.continuation:
+        for gait, (prob, dts) in outcomes.items():
+            if "dt" in dts:
+                continuation(gait, dts["dt"], args.continuation)
+    for p in per_iteration:  # each dt row carries its final stage's per-iteration statistics
+        for r in rows:
+            if (r["gait"], r["method"]) == (p["gait"], p["method"]):
+                r["per_iteration"] = p
     if args.json:
         prov = provenance()
         atomic_write_json(args.json, [dict(r, speed=args.speed, nodes=args.nodes, spline_nodes=args.spline_nodes,
-                                           git_commit=prov["git_commit"], created=prov["created"]) for r in rows])
+                                           git_commit=prov["git_commit"], created=prov["created"]) for r in rows]
+)
         print(f"\nwrote {args.json}")
-    if (args.compile or args.mesh) and outcomes.get("A", (None, None))[1] is not None:
-        prob, dt_out = outcomes["A"]
+    if (args.compile or args.mesh) and "dt" in outcomes.get("A", (None, {}))[1]:
+        prob, dt_out = outcomes["A"][0], outcomes["A"][1]["dt"]
         if args.compile:
             sp = dt_out.stages[0]
             compare_compiled(prob, _spline_trajectory(prob, sp), sp.result.values, 2 * args.nodes)

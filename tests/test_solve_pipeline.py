@@ -7,10 +7,10 @@ from gaitopt.problem import gait_a
 def test_dt_starts_cold_when_the_spline_stage_fails(monkeypatch):
     real = pipeline._stage
 
-    def crippled(problem, method, guess_traj, guess_values, warm, ipopt_options=None, **kw):
+    def crippled(problem, method, guess_traj, guess_values, warm, run, ipopt_options=None):
         if method.name == "spline":  # 3 iterations: the spline stage cannot converge
             ipopt_options = {**(ipopt_options or {}), "ipopt.max_iter": 3}
-        return real(problem, method, guess_traj, guess_values, warm, ipopt_options, **kw)
+        return real(problem, method, guess_traj, guess_values, warm, run, ipopt_options)
 
     monkeypatch.setattr(pipeline, "_stage", crippled)
     out = pipeline.solve_gait(gait_a(1.0), method="dt", nodes=10)
@@ -50,3 +50,25 @@ def test_impactless_is_solved_coarse_from_the_impact_gait_then_refined(monkeypat
     calls.clear()
     pipeline.solve_gait(gait_b(1.0, impactless=True), method="dt", nodes=coarse - 2)  # no refinement
     assert calls == [("B", coarse - 2), ("B-impactless", coarse - 2)]
+
+
+def test_an_nlp_is_reused_across_speeds_and_gives_the_same_optimum():
+    """A cached NLP at another speed (speed = the NLP's parameter) solves to the same optimum as a
+    freshly built one, from the same guess, without a build."""
+    from gaitopt.solve.reuse import NLPCache
+
+    a = gait_a(1.0)
+    cache = NLPCache()
+    first = pipeline.solve_gait(a, nodes=8, cache=cache)
+    assert first.status == "optimal" and not any(s.reused for s in first.stages) and cache.misses == 2
+    b = gait_a(1.1, biped=a.biped, dyn=a.dyn)
+    reused = pipeline.solve_gait(b, nodes=8, guess=first, cache=cache)
+    fresh = pipeline.solve_gait(b, nodes=8, guess=first)
+    assert reused.final.reused and reused.final.build_time == 0.0 and cache.hits == 1
+    assert not fresh.final.reused and fresh.final.build_time > 0
+    assert reused.status == fresh.status == "optimal", reused.report.summary()
+    assert abs(reused.report.cost - fresh.report.cost) <= 1e-6 * fresh.report.cost
+    assert reused.final.result.iterations == fresh.final.result.iterations
+    assert abs(reused.trajectory.T * 1.1 - fresh.trajectory.T * 1.1) < 1e-9  # same step at 1.1 m/s
+    t = reused.final.result.timing
+    assert t["total"] > 0 and t["hess_l"] > 0 and t["ipopt"] > 0

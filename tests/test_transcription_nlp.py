@@ -17,6 +17,7 @@ from gaitopt.transcription.spline import PaperSpline
 def test_structured_derivatives_equal_automatic(method, gait):
     prob = gait(1.0, trunk_roll_zero=True)
     tp = transcribe(prob, method)
+    tp.speed = 1.3  # the NLP's parameter p: derivatives at another speed than the problem's
     H = tp.solver.get_function("nlp_hess_l")
     Jg = tp.solver.get_function("nlp_jac_g")
     x = ca.MX.sym("x", tp.layout.size)
@@ -30,8 +31,8 @@ def test_structured_derivatives_equal_automatic(method, gait):
     for ph in prob.phases:
         x0[tp.layout.blocks[f"{ph.name}.T"].offset] = 2.0  # T = 0.2 s per phase (scale 0.1)
     l0 = rng.normal(size=len(tp.lbg))
-    h1, h2 = np.array(H(x0, [], 1.3, l0)), np.array(Ha(x0, 1.3, l0))
-    j1, j2 = np.array(Jg(x0, [])[1]), np.array(Ja(x0))
+    h1, h2 = np.array(H(x0, tp.speed, 1.3, l0)), np.array(Ha(x0, 1.3, l0))
+    j1, j2 = np.array(Jg(x0, tp.speed)[1]), np.array(Ja(x0))
     assert np.max(np.abs(h1 - h2)) <= 1e-9 * max(1.0, np.max(np.abs(h2)))
     assert np.max(np.abs(j1 - j2)) <= 1e-9 * max(1.0, np.max(np.abs(j2)))
 

@@ -16,7 +16,7 @@ Example -- add a constraint and a cost term by name, with the model's CasADi Fun
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -90,6 +90,18 @@ class GaitProblem:
 
     def phase_names(self) -> tuple[str, ...]:
         return tuple(p.name for p in self.phases)
+
+    def structure(self) -> tuple:
+        """What the transcribed NLP depends on besides the speed (the NLP's parameter): the gait, the
+        robot and dynamics objects, the phases, the options, and every term's fields (its function by
+        its code object). Two problems of equal structure share one NLP
+        (:meth:`~gaitopt.transcription.nlp.Transcribed.for_problem`)."""
+        def term_key(term):
+            return tuple((f.name, getattr(term, f.name).__code__ if f.name == "fn" else repr(getattr(term, f.name)))
+                         for f in fields(term) if f.name != "doc")
+
+        return (self.name, id(self.biped), id(self.dyn), self.phases, repr(sorted(self.options.items())),
+                *(tuple(term_key(t) for t in reg) for reg in (self.path, self.events, self.costs)))
 
     def step_fraction(self, phase_index: int, s):
         """The step's normalised time sigma in [0, 1] at phase time s in [0, 1] of phase ``phase_index``:

@@ -55,10 +55,12 @@ class Stage:
     warm: bool = False  #: started from an earlier stage's optimum (else from the first guess)
     compiled: bool = False  #: per-point derivatives compiled to C
     gait: str = ""  #: the problem this stage solved: "A", "B", "B-impactless" (a gait's warm start may be another's)
+    reused: bool = False  #: its NLP came from a cache (built for another speed): no build time
 
     def stats(self) -> dict:
         r = self.result
         return {"gait": self.gait, "method": self.method, "nodes": self.nodes, "warm_start": self.warm, "compiled": self.compiled,
+                "reused_nlp": self.reused, "timing_s": dict(r.timing),
                 "status": r.status, "success": r.success, "iterations": r.iterations, "wall_time_s": r.wall_time,
                 "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation}
@@ -93,11 +95,31 @@ def warm_values(values: dict) -> dict:
     return {k: v for k, v in values.items() if k.startswith("impact.") or k.endswith(".integral")}
 
 
-def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=None,
-           compile: bool = False) -> tuple[Stage, object]:
+@dataclass
+class _Run:
+    """The settings every stage of one :func:`solve_gait` call shares."""
+
+    ipopt_options: dict | None = None
+    verify_factor: int = 4
+    compile: bool = False
+    progress: object = None
+    cache: object = None  #: an :class:`~gaitopt.solve.reuse.NLPCache`, or None (build every NLP)
+    spline_nodes: int | None = None
+
+    def notify(self, stage) -> None:
+        if self.progress is not None:
+            self.progress(stage)
+
+
+def _stage(problem, method, guess_traj, guess_values, warm: bool, run: _Run,
+           ipopt_options: dict | None = None) -> Stage:
+    """Transcribe (or reuse from ``run.cache``) and solve one NLP from a guess."""
     opts = dict(WARM_START_OPTIONS if warm else {})
-    opts.update(ipopt_options or {})
-    tp = transcribe(problem, method, opts, compile=compile)
+    opts.update(run.ipopt_options if ipopt_options is None else ipopt_options)
+    if run.cache is not None:
+        tp, reused = run.cache.get(problem, method, opts, run.compile)
+    else:
+        tp, reused = transcribe(problem, method, opts, compile=run.compile), False
     method.guess_from(problem, tp.layout, guess_traj, guess_values)
     for name, value in guess_values.items():
         if name in tp.layout:
@@ -107,12 +129,14 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, ipopt_options=
     interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
     nodes = getattr(method, "N", getattr(method, "M", 0))
     label = problem.name + ("-impactless" if problem.options.get("impactless") else "")
-    return Stage(method.name, nodes, tp.build_time, res, warm, compile, label), tp
+    st = Stage(method.name, nodes, 0.0 if reused else tp.build_time, res, warm, run.compile, label, reused)
+    run.notify(st)
+    return st
 
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
                ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False,
-               guess=None, progress=None) -> Outcome:
+               guess=None, progress=None, cache=None) -> Outcome:
     """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring. ``compile``:
     evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`).
 
@@ -120,6 +144,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     ``trajectory`` and a ``values`` dict): the first guess and the spline stage are skipped and
     ``method`` starts from it directly (the trajectory is resampled on the new mesh, so the guess may
     come from another speed or mesh). ``progress``: called with each :class:`Stage` as it finishes.
+    ``cache``: an :class:`~gaitopt.solve.reuse.NLPCache`; an NLP it holds for a problem of the same
+    structure at another speed is reused, not rebuilt (its stage says ``reused``, build time 0).
 
     An impactless problem without a guess is warm-started from the same gait with an impact (its
     stages come first in the outcome), at a coarse mesh and then refined (:func:`_solve_from_impact`):
@@ -128,42 +154,38 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
         raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
-
+    run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes)
     if guess is not None:
-        return _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress)
+        return _solve_from(problem, method, nodes, guess, run)
+    return _solve_cold(problem, method, nodes, run)
+
+
+def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:
     if problem.options.get("impactless"):  # from the same gait with an impact: an easier start
-        return _solve_from_impact(problem, method, nodes, spline_nodes, ipopt_options, verify_factor, compile,
-                                  progress)
+        return _solve_from_impact(problem, method, nodes, run)
     if method == "dt" and any(p.toe_free for p in problem.phases):  # gait B from gait A's optimum
-        return _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_factor, compile,
-                                     progress)
+        return _solve_from_flat_foot(problem, nodes, run)
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
-    spline = PaperSpline(spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
-    sp_opts = dict(ipopt_options or {})
+    spline = PaperSpline(run.spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
+    sp_opts = dict(run.ipopt_options)
     if method == "dt":
         sp_opts.setdefault("ipopt.max_iter", SPLINE_WARM_MAX_ITER)
-    st_sp, _ = _stage(problem, spline, first, impact_guess(problem, first), warm=False,
-                      ipopt_options=sp_opts, compile=compile)
+    st_sp = _stage(problem, spline, first, impact_guess(problem, first), False, run, sp_opts)
     stages = [st_sp]
-    _notify(progress, st_sp)
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
     if method == "dt":
         dt = HermiteSimpson(nodes)
         if usable_warm_start(st_sp.result):
-            st_dt, _ = _stage(problem, dt, traj, warm_values(values), warm=True, ipopt_options=ipopt_options,
-                              compile=compile)
+            st_dt = _stage(problem, dt, traj, warm_values(values), True, run)
         else:
-            st_dt, _ = _stage(problem, dt, first, impact_guess(problem, first), warm=False,
-                              ipopt_options=ipopt_options, compile=compile)
+            st_dt = _stage(problem, dt, first, impact_guess(problem, first), False, run)
         stages.append(st_dt)
-        _notify(progress, st_dt)
         traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
-    return _finish(problem, method, nodes, stages, traj, values, verify_factor)
+    return _finish(problem, method, nodes, stages, traj, values, run.verify_factor)
 
 
-def _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_factor, compile,
-                          progress) -> Outcome:
+def _solve_from_flat_foot(problem, nodes, run: _Run) -> Outcome:
     """A gait with a toe phase, warm-started from the optimum of its flat-foot sibling (gait A for
     gait B): that motion retimed over the subphases (FLAT_SHARE_FROM_FLAT of it flat), the heel rising
     to TOE_ANGLE_FROM_FLAT in the toe phase (:func:`~gaitopt.transcription.guess.with_toe_rise`).
@@ -178,19 +200,16 @@ def _solve_from_flat_foot(problem, nodes, spline_nodes, ipopt_options, verify_fa
     from gaitopt.solve.warm import WarmStart, retimed
     from gaitopt.transcription.guess import FLAT_SHARE_FROM_FLAT, with_toe_rise
 
-    prior = solve_gait(flat_foot_sibling(problem), "dt", nodes, spline_nodes, ipopt_options, verify_factor,
-                       compile, progress=progress)
+    prior = _solve_cold(flat_foot_sibling(problem), "dt", nodes, run)
     shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
               for ph in problem.phases}
     base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
     traj = with_toe_rise(problem, base.trajectory)
     return _coarse_then_fine(problem, "dt", min(nodes, TOE_FROM_FLAT_NODES), nodes,
-                             WarmStart(traj, impact_guess(problem, traj)), prior.stages, ipopt_options,
-                             verify_factor, compile, progress)
+                             WarmStart(traj, impact_guess(problem, traj)), prior.stages, run)
 
 
-def _solve_from_impact(problem, method, nodes, spline_nodes, ipopt_options, verify_factor, compile,
-                       progress) -> Outcome:
+def _solve_from_impact(problem, method, nodes, run: _Run) -> Outcome:
     """An impactless problem, warm-started from the optimum of the same gait with an impact
     (:func:`~gaitopt.problem.gait.with_impact`), both at IMPACTLESS_FROM_NODES intervals (dt), then the
     impactless optimum refined to ``nodes``.
@@ -201,20 +220,17 @@ def _solve_from_impact(problem, method, nodes, spline_nodes, ipopt_options, veri
     from gaitopt.problem.gait import with_impact
 
     coarse = min(nodes, IMPACTLESS_FROM_NODES) if method == "dt" else nodes
-    prior = solve_gait(with_impact(problem), method, coarse, spline_nodes, ipopt_options, verify_factor,
-                       compile, progress=progress)
-    return _coarse_then_fine(problem, method, coarse, nodes, prior, prior.stages, ipopt_options, verify_factor,
-                             compile, progress)
+    prior = _solve_cold(with_impact(problem), method, coarse, run)
+    return _coarse_then_fine(problem, method, coarse, nodes, prior, prior.stages, run)
 
 
-def _coarse_then_fine(problem, method, coarse, nodes, guess, earlier, ipopt_options, verify_factor, compile,
-                      progress) -> Outcome:
+def _coarse_then_fine(problem, method, coarse, nodes, guess, earlier, run: _Run) -> Outcome:
     """Mesh continuation: ``problem`` at ``coarse`` intervals from ``guess``, then at ``nodes`` from that
     optimum if finer; the outcome's stages are ``earlier`` followed by these."""
-    out = _solve_from(problem, method, coarse, guess, ipopt_options, verify_factor, compile, progress)
+    out = _solve_from(problem, method, coarse, guess, run)
     stages = list(earlier) + out.stages
     if coarse < nodes:
-        out = _solve_from(problem, method, nodes, out, ipopt_options, verify_factor, compile, progress)
+        out = _solve_from(problem, method, nodes, out, run)
         stages += out.stages
     out.stages = stages
     return out
@@ -226,19 +242,12 @@ def usable_warm_start(result) -> bool:
                                    and result.max_scaled_violation <= WARM_VIOLATION))
 
 
-def _solve_from(problem, method, nodes, guess, ipopt_options, verify_factor, compile, progress) -> Outcome:
+def _solve_from(problem, method, nodes, guess, run: _Run) -> Outcome:
     """One warm stage of ``method`` from an earlier optimum ``guess``, then the verification."""
     m = METHODS[method](nodes)
-    st, _ = _stage(problem, m, guess.trajectory, warm_values(guess.values), warm=True,
-                   ipopt_options=ipopt_options, compile=compile)
-    _notify(progress, st)
+    st = _stage(problem, m, guess.trajectory, warm_values(guess.values), True, run)
     return _finish(problem, method, nodes, [st], m.trajectory(problem, st.result.values), st.result.values,
-                   verify_factor)
-
-
-def _notify(progress, stage) -> None:
-    if progress is not None:
-        progress(stage)
+                   run.verify_factor)
 
 
 def _finish(problem, method, nodes, stages, traj, values, verify_factor) -> Outcome:

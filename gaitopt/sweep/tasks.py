@@ -74,6 +74,16 @@ class StartTask:
 
 
 _MODELS: dict = {}  # per worker process: robot path -> (biped, dyn), built once
+_NLPS = None  # per worker process: the transcribed NLPs, reused across speeds (gaitopt.solve.reuse)
+
+
+def _cache():
+    global _NLPS
+    if _NLPS is None:
+        from gaitopt.solve.reuse import NLPCache
+
+        _NLPS = NLPCache(size=12)
+    return _NLPS
 
 
 def _model(robot):
@@ -123,17 +133,17 @@ def _solve(problem, task: StartTask):
     opts = {"ipopt.max_iter": int(task.max_iter)}
     k = task.start.kind
     if k == "cold":
-        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, compile=task.compile)
+        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, compile=task.compile, cache=_cache())
     if k == "cold-step":
         d0, T0 = nominal_step(problem.speed)
         d = task.start.step_factor * d0
         first = swing_trajectory(problem, step_length=d, duration=d / problem.speed)
         guess = _Guess(first, impact_guess(problem, first))
         return solve_gait(problem, "dt", task.nodes, ipopt_options={**COLD_OPTIONS, **opts}, guess=guess,
-                          compile=task.compile)
+                          compile=task.compile, cache=_cache())
     if k in ("continuation", "cross", "seed"):
         return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, guess=_guess_for(problem, task),
-                          compile=task.compile)
+                          compile=task.compile, cache=_cache())
     raise ValueError(f"unknown start kind {k!r}")
 
 

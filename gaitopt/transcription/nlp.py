@@ -5,7 +5,8 @@ The NLP (scaled variables x = decision / scale):
     minimise   J(x) / J_ref,     J = (1/d) sum_terms w_term sum_phases T_p sum_i weights_i L_term(point_i)
     subject to lbg <= g(x) <= ubg,  lbx <= x <= ubx,
 
-with d = v T (imposed by the ``speed`` event), g stacking, in this order: the method's equalities
+with d = v T (imposed by the ``speed`` event; v is the NLP's parameter p, so that one transcription
+serves every speed: :meth:`Transcribed.for_problem`), g stacking, in this order: the method's equalities
 (collocation defects, junctions), each phase's path constraints at its points (one per-point CasADi
 Function ``map``-ped over the mesh, never expanded into one big expression), and the event constraints.
 Every row block is recorded in :attr:`Transcribed.rows` under its term's name, so that results can
@@ -14,6 +15,7 @@ report each constraint. Exact Hessian, MUMPS.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -62,11 +64,35 @@ class Transcribed:
     lbg: np.ndarray
     ubg: np.ndarray
     rows: list[RowBlock]
-    cost_terms: ca.Function  # x -> per-term cost values (N^2.m.s), in problem.costs order
-    g_fn: ca.Function  # x -> scaled g
+    cost_terms_p: ca.Function  # (x, speed) -> per-term cost values (N^2.m.s), in problem.costs order
+    g_p: ca.Function  # (x, speed) -> scaled g
     build_time: float = 0.0
     #: "<phase>.integral" -> Function x -> the quadrature its integral variables must equal
     quadratures: dict = field(default_factory=dict)
+    speed: float = math.nan  #: m/s, the value of the parameter p that solve() passes
+
+    def __post_init__(self):
+        if math.isnan(self.speed):
+            self.speed = float(self.problem.speed)
+
+    @property
+    def cost_terms(self) -> ca.Function:
+        """x -> per-term cost values (N^2.m.s) at this NLP's current speed."""
+        return _bind(self.cost_terms_p, self.speed)
+
+    @property
+    def g_fn(self) -> ca.Function:
+        """x -> scaled g at this NLP's current speed."""
+        return _bind(self.g_p, self.speed)
+
+    def for_problem(self, problem) -> "Transcribed":
+        """This NLP for ``problem``, which must be the transcribed problem at another speed (same gait,
+        robot, options and terms: :meth:`~gaitopt.problem.gait.GaitProblem.structure`): only the
+        parameter p = v changes, nothing is rebuilt. Returns self."""
+        if problem.structure() != self.problem.structure():
+            raise ValueError(f"cannot reuse the NLP of gait {self.problem.name} for another problem structure")
+        self.problem, self.speed = problem, float(problem.speed)
+        return self
 
     def initialise_integrals(self) -> None:
         """Set the integral variables of the initial guess to the quadratures of its trajectory, so that
@@ -89,6 +115,16 @@ class NLPResult:
     iterations: int
     wall_time: float
     max_scaled_violation: float = field(default=np.nan)
+    lam_x: np.ndarray | None = field(default=None, repr=False)  #: bound multipliers (scaled x)
+    #: Ipopt's counters and timers as CasADi reports them: n_call_<callback>, t_wall_<...>, t_proc_<...>
+    #: (s; callbacks nlp_f, nlp_g, nlp_grad_f, nlp_jac_g, nlp_hess_l)
+    ipopt_stats: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def timing(self) -> dict:
+        """Wall times (s): "total", per callback "f", "g", "grad_f", "jac_g", "hess_l" (function and
+        derivative evaluations), and "ipopt", the rest (Ipopt's own work, MUMPS included)."""
+        return ipopt_timing(self.ipopt_stats)
 
 
 def _node_function(problem, phase_name: str, compile: bool = False):
@@ -135,6 +171,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     layout.add("impact.V_plus", (NQ + 5, 1), -20.0, 20.0, 0.0, 1.0)
     layout.add("impact.impulse", (6, 1), -mg, mg, 0.0, 10.0)
     x = ca.MX.sym("x", layout.size)
+    speed = ca.MX.sym("speed")  # the NLP's parameter p, m/s
     var = layout.symbols(x)
     samples = method.samples(problem, var)
     T_total = sum(ps.T for ps in samples)
@@ -187,13 +224,13 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
 
     b = method.boundary(problem, var)
     ectx = EventContext(problem.dyn, b.q_end, b.v_end, var["impact.V_plus"], var["impact.impulse"], b.q_start,
-                        b.v_start, T_total, problem.speed)
+                        b.v_start, T_total, speed)
     for term in problem.events:
         e = ca.vec(term.fn(ectx))
         lo, hi, sc = bounds_vector(term, e.numel())
         push(term.name, e / ca.DM(sc), lo / sc, hi / sc, "event")
 
-    d = problem.speed * T_total
+    d = speed * T_total
     terms = ca.vertcat(*[term.weight * sum(ps.T * var[f"{ps.name}.integral"][j] for ps in samples) / d
                          for j, term in enumerate(problem.costs)])
     J = ca.sum1(terms) / J_REF
@@ -201,16 +238,22 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     opts = {"ipopt.print_level": 0, "print_time": False, "record_time": True, "ipopt.max_iter": 3000,
             "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes", **ACCEPTABLE}
     if nodes:
-        opts["hess_lag"] = _hessian(x, J, gx.numel(), rest, nodes, layout)
-        opts["jac_g"] = _jacobian(x, gx, rows, rest, nodes, layout)
+        opts["hess_lag"] = _hessian(x, speed, J, gx.numel(), rest, nodes, layout)
+        opts["jac_g"] = _jacobian(x, speed, gx, rows, rest, nodes, layout)
     opts.update(ipopt_options or {})
-    solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "f": J, "g": gx}, opts)
+    solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "p": speed, "f": J, "g": gx}, opts)
     return Transcribed(problem, method, layout, solver, np.concatenate(lbg), np.concatenate(ubg), rows,
-                       ca.Function("cost_terms", [x], [terms]), ca.Function("g", [x], [gx]),
+                       ca.Function("cost_terms", [x, speed], [terms]), ca.Function("g", [x, speed], [gx]),
                        time.perf_counter() - t0, quadratures)
 
 
-def _hessian(x, J, ng, rest, nodes, layout) -> ca.Function:
+def _bind(fn: ca.Function, speed: float) -> ca.Function:
+    """x -> fn(x, speed)."""
+    x = ca.MX.sym("x", fn.size1_in(0))
+    return ca.Function(fn.name(), [x], [fn(x, speed)])
+
+
+def _hessian(x, p, J, ng, rest, nodes, layout) -> ca.Function:
     """Hessian of the Lagrangian lam_f J + lam_g' g (upper triangle), for Ipopt.
 
     Per-point part: for each structured phase, the path rows of point i and its cost integrands only
@@ -219,7 +262,6 @@ def _hessian(x, J, ng, rest, nodes, layout) -> ca.Function:
     The rest (collocation, events, cost) is differentiated by CasADi on its own, smaller graph.
     """
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
-    p = ca.MX.sym("p", 0)
     lag = lam_f * J
     for expr, start in rest:
         lag = lag + ca.dot(lam_g[start:start + expr.numel()], expr)
@@ -245,11 +287,10 @@ def _selection(blk, nx: int) -> ca.DM:
     return ca.DM(ca.Sparsity.triplet(blk.size, nx, idx, [blk.offset + i for i in idx]), blk.scale.ravel(order="F"))
 
 
-def _jacobian(x, gx, rows, rest, nodes, layout) -> ca.Function:
+def _jacobian(x, p, gx, rows, rest, nodes, layout) -> ca.Function:
     """Constraint Jacobian, row block by row block: CasADi's for the rest, and for the per-point path
     rows and integral rows the mapped per-point Jacobians placed block-diagonally (dense rows such as
     an integral over the mesh would otherwise defeat CasADi's seed colouring)."""
-    p = ca.MX.sym("p", 0)
     parts = {start: ca.jacobian(expr, x) for expr, start in rest}
     var = layout.symbols(x)
     for Jf, _, zname, s, sigma, start, n, ng_pt, istart, w, integral in nodes:
@@ -264,21 +305,41 @@ def _jacobian(x, gx, rows, rest, nodes, layout) -> ca.Function:
     return ca.Function("jac_g", [x, p], [gx, ca.vertcat(*blocks)], ["x", "p"], ["g", "jac_g_x"])
 
 
-def solve(tp: Transcribed, x0: np.ndarray | None = None, lam_g0=None) -> NLPResult:
-    """Run Ipopt from ``x0`` (scaled; default: the layout's initial guess)."""
+def solve(tp: Transcribed, x0: np.ndarray | None = None, lam_g0=None, lam_x0=None) -> NLPResult:
+    """Run Ipopt from ``x0`` (scaled; default: the layout's initial guess) at the speed ``tp.speed``,
+    with the multipliers ``lam_g0``, ``lam_x0`` if given (they are used only if the solver was built
+    with ``ipopt.warm_start_init_point`` = "yes")."""
     lbx, ubx = tp.layout.bounds()
     x0 = tp.layout.initial() if x0 is None else x0
-    args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=tp.lbg, ubg=tp.ubg)
+    args = dict(x0=np.clip(x0, lbx, ubx), p=tp.speed, lbx=lbx, ubx=ubx, lbg=tp.lbg, ubg=tp.ubg)
     if lam_g0 is not None:
         args["lam_g0"] = lam_g0
+    if lam_x0 is not None:
+        args["lam_x0"] = lam_x0
     t0 = time.perf_counter()
     sol = tp.solver(**args)
     wall = time.perf_counter() - t0
     st = tp.solver.stats()
     xs = np.array(sol["x"]).ravel()
-    terms = np.array(tp.cost_terms(xs)).ravel()
-    gv = np.array(tp.g_fn(xs)).ravel()
+    terms = np.array(tp.cost_terms_p(xs, tp.speed)).ravel()
+    gv = np.array(tp.g_p(xs, tp.speed)).ravel()
     viol = max(np.max(np.maximum(tp.lbg - gv, 0), initial=0), np.max(np.maximum(gv - tp.ubg, 0), initial=0))
     return NLPResult(tp.layout.unpack(xs), xs, np.array(sol["lam_g"]).ravel(), float(terms.sum()),
                      dict(zip(tp.problem.costs.names(), terms.tolist())), bool(st["success"]),
-                     str(st["return_status"]), int(st["iter_count"]), wall, float(viol))
+                     str(st["return_status"]), int(st["iter_count"]), wall, float(viol),
+                     np.array(sol["lam_x"]).ravel(),
+                     {k: v for k, v in st.items() if k.startswith(("n_call_", "t_wall_", "t_proc_"))})
+
+
+CALLBACKS = ("f", "g", "grad_f", "jac_g", "hess_l")
+
+
+def ipopt_timing(stats: dict, clock: str = "wall") -> dict:
+    """Times (s) from a CasADi Ipopt solver's ``stats()`` (``record_time``), ``clock`` "wall" or "proc"
+    (CPU): the total, each callback's (``t_<clock>_nlp_<name>``), and "ipopt", the rest (Ipopt's own
+    work, MUMPS included)."""
+    out = {"total": float(stats.get(f"t_{clock}_total", math.nan))}
+    for name in CALLBACKS:
+        out[name] = float(stats.get(f"t_{clock}_nlp_{name}", 0.0))
+    out["ipopt"] = out["total"] - sum(out[n] for n in CALLBACKS)
+    return out

@@ -72,3 +72,30 @@ def test_an_nlp_is_reused_across_speeds_and_gives_the_same_optimum():
     assert abs(reused.trajectory.T * 1.1 - fresh.trajectory.T * 1.1) < 1e-9  # same step at 1.1 m/s
     t = reused.final.result.timing
     assert t["total"] > 0 and t["hess_l"] > 0 and t["ipopt"] > 0
+
+
+def test_refine_doubles_the_mesh_while_the_verification_fails(monkeypatch):
+    """refine = K: a converged solve whose verification fails is re-solved at 2N from its optimum, at
+    most K times; a passing or unconverged solve is not."""
+    from types import SimpleNamespace
+
+    def outcome(nodes, passed, success=True):
+        st = SimpleNamespace(nodes=nodes, result=SimpleNamespace(success=success))
+        return SimpleNamespace(nodes=nodes, stages=[st], final=st, report=SimpleNamespace(passed=passed))
+
+    calls = []
+
+    def fake_from(problem, method, nodes, guess, run):
+        calls.append((nodes, guess.nodes))
+        return outcome(nodes, passed=nodes >= 32)
+
+    monkeypatch.setattr(pipeline, "_solve_cold", lambda problem, method, nodes, run: outcome(nodes, False))
+    monkeypatch.setattr(pipeline, "_solve_from", fake_from)
+    out = pipeline.solve_gait(gait_a(1.0), nodes=8, refine=3)
+    assert calls == [(16, 8), (32, 16)] and out.nodes == 32 and out.report.passed
+    assert [s.nodes for s in out.stages] == [8, 16, 32]
+    calls.clear()
+    assert pipeline.solve_gait(gait_a(1.0), nodes=8, refine=1).nodes == 16 and calls == [(16, 8)]
+    calls.clear()
+    monkeypatch.setattr(pipeline, "_solve_cold", lambda problem, method, nodes, run: outcome(nodes, False, False))
+    assert pipeline.solve_gait(gait_a(1.0), nodes=8, refine=3).nodes == 8 and calls == []  # not converged

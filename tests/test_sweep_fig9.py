@@ -37,7 +37,7 @@ def sweep(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("fig9")
     assert main(["sweep", "--gaits", "A", "B", "B-impactless", "--speeds", SPEEDS, "--nodes", "8", "--starts", "1",
-                 "--stop-after", "1", "--tol", "0.1", "--max-iter", "300", "--workers", "2", "--out", str(out),
+                 "--stop-after", "1", "--tol", "0.1", "--max-iter", "300", "--refine", "0", "--workers", "2", "--out", str(out),
                  "--seed", f"A={SEED_A}", "--seed", f"B={SEED_B}", "--seed", f"B-impactless={SEED_B}"]) == 0
     return series(read_csv(out / "sweep.csv"))
 

@@ -136,7 +136,7 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, run: _Run,
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
                ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False,
-               guess=None, progress=None, cache=None) -> Outcome:
+               guess=None, progress=None, cache=None, refine: int = 0) -> Outcome:
     """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring. ``compile``:
     evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`).
 
@@ -146,6 +146,10 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     come from another speed or mesh). ``progress``: called with each :class:`Stage` as it finishes.
     ``cache``: an :class:`~gaitopt.solve.reuse.NLPCache`; an NLP it holds for a problem of the same
     structure at another speed is reused, not rebuilt (its stage says ``reused``, build time 0).
+    ``refine``: up to this many mesh doublings (dt) when Ipopt converged but the fine-grid verification
+    failed (a constraint broken between the points, e.g. the passive toe torque just after heel-off):
+    the problem is re-solved at 2N from that optimum, its stages appended; ``outcome.nodes`` is the
+    final mesh.
 
     An impactless problem without a guess is warm-started from the same gait with an impact (its
     stages come first in the outcome), at a coarse mesh and then refined (:func:`_solve_from_impact`):
@@ -155,9 +159,14 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     if not isinstance(nodes, int) or nodes < 4:
         raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
     run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes)
-    if guess is not None:
-        return _solve_from(problem, method, nodes, guess, run)
-    return _solve_cold(problem, method, nodes, run)
+    out = _solve_from(problem, method, nodes, guess, run) if guess is not None else _solve_cold(problem, method, nodes, run)
+    for _ in range(refine if method == "dt" else 0):
+        if out.report.passed or not out.final.result.success:
+            break
+        finer = _solve_from(problem, method, 2 * out.nodes, out, run)
+        finer.stages = out.stages + finer.stages
+        out = finer
+    return out
 
 
 def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:

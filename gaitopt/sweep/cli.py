@@ -39,6 +39,9 @@ def add_parser(subparsers) -> None:
                         "down from there (e.g. A=results/gait_A_1.00.json; repeatable)")
     p.add_argument("--compile", action="store_true",
                    help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
+    p.add_argument("--refine", type=str, default="1",
+                   help="mesh doublings of a start whose NLP converged but whose fine-grid verification failed "
+                        "(default 1; 0: none)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true", help="trunk roll zero at the double support")
     p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")
@@ -116,7 +119,7 @@ def config_from_args(args):
     options = {"clearance": args.clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options,
                        _int(args.max_iter, "--max-iter", 1), _int(args.stop_after, "--stop-after", 1), args.tol, seeds,
-                       args.compile)
+                       args.compile, _int(args.refine, "--refine", 0))
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:

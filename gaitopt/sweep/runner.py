@@ -42,6 +42,7 @@ class SweepConfig:
     tol: float = 0.0125
     seeds: dict = field(default_factory=dict)  #: gait -> result file its first point starts from
     compile: bool = False  #: per-point derivatives as compiled C (about 30 s of gcc once, then cached)
+    refine: int = 0  #: mesh doublings of a point whose NLP converged but whose verification failed
 
     def settings(self) -> dict:
         """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun)."""
@@ -50,6 +51,8 @@ class SweepConfig:
                "seeds": {g: str(p) for g, p in sorted(self.seeds.items())}}
         if self.compile:
             out["compile"] = True
+        if self.refine:
+            out["refine"] = self.refine
         return out
 
 
@@ -277,7 +280,7 @@ def _task(cfg: SweepConfig, c: _Chain, st, store) -> StartTask:
 
         guess = normalised(read_result(st.source_file)[0])
     return StartTask(c.gait, c.request.speed, st, cfg.nodes, cfg.robot, dict(cfg.options), cfg.max_iter, guess,
-                     cfg.compile)
+                     cfg.compile, cfg.refine)
 
 
 __all__ = ["SweepConfig", "run_sweep", "make_executor"]

@@ -75,7 +75,7 @@ def row_of(gait: str, speed: float, kind: str, nodes: int, kept: dict, outcomes:
         "max_violation": _num(r.get("max_violation")), "iterations": _num(iterations),
         "wall_time_s": _num(round(sum(float(o.get("wall_time_s", 0.0)) for o in outcomes), 3)),
         "start": kept["start"], "return_status": solver.get("return_status", ""), "failed": failed,
-        "starts": starts, "nodes": str(int(nodes)), "json": json_rel,
+        "starts": starts, "nodes": str(int(solver.get("nodes", nodes))), "json": json_rel,  # refined: its mesh
     }
     return row
 

@@ -71,6 +71,7 @@ class StartTask:
     max_iter: int = 1000
     guess: dict | None = field(default=None, repr=False)
     compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
+    refine: int = 0  #: mesh doublings when the NLP converged but the verification failed (solve_gait)
 
 
 _MODELS: dict = {}  # per worker process: robot path -> (biped, dyn), built once
@@ -131,19 +132,20 @@ def _solve(problem, task: StartTask):
     from gaitopt.transcription.guess import impact_guess, nominal_step, swing_trajectory
 
     opts = {"ipopt.max_iter": int(task.max_iter)}
+    common = dict(compile=task.compile, cache=_cache(), refine=task.refine)
     k = task.start.kind
     if k == "cold":
-        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, compile=task.compile, cache=_cache())
+        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, **common)
     if k == "cold-step":
         d0, T0 = nominal_step(problem.speed)
         d = task.start.step_factor * d0
         first = swing_trajectory(problem, step_length=d, duration=d / problem.speed)
         guess = _Guess(first, impact_guess(problem, first))
         return solve_gait(problem, "dt", task.nodes, ipopt_options={**COLD_OPTIONS, **opts}, guess=guess,
-                          compile=task.compile, cache=_cache())
+                          **common)
     if k in ("continuation", "cross", "seed"):
         return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, guess=_guess_for(problem, task),
-                          compile=task.compile, cache=_cache())
+                          **common)
     raise ValueError(f"unknown start kind {k!r}")
 
 

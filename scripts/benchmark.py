@@ -101,7 +101,7 @@ def _paper(gait, prob, nodes, max_iter, budget) -> tuple[dict, object]:
     return row, out
 
 
-def side_by_side(gait, prob, nodes, spline_nodes, methods, max_iter, budget) -> tuple[list[dict], object]:
+def side_by_side(gait, prob, nodes, spline_nodes, methods, max_iter, budget, cold_max_iter=1000) -> tuple[list[dict], object]:
     rows, dts = [], {}  # dts: method -> Outcome of the dt rows
     if "paper" in methods:
         rows.append(_paper(gait, prob, spline_nodes, max_iter, budget)[0])
@@ -120,7 +120,7 @@ def side_by_side(gait, prob, nodes, spline_nodes, methods, max_iter, budget) -> 
     t0, c0 = time.perf_counter(), _cpu()  # dt-cold: the pipeline's dt stage from the first guess, Ipopt's default start
     first = swing_trajectory(prob)
     cold = solve_gait(prob, method="dt", nodes=nodes, guess=_warm(first, impact_guess(prob, first)),
-                      ipopt_options=COLD_START)
+                      ipopt_options={**COLD_START, "ipopt.max_iter": cold_max_iter})
     fin = cold.final
     rows.append(_row(gait, "dt-cold", fin.build_time, fin.result.wall_time, fin.result.iterations,
                      _ipopt_evals(cold.stages), cold.report.cost, cold.status == "optimal",
@@ -249,6 +249,7 @@ def main(argv=None) -> int:
     ap.add_argument("--paper-max-iter", type=int, default=2000, help="SLSQP iteration budget")
     ap.add_argument("--paper-budget", type=float, default=1800.0, help="SLSQP wall-time budget, s")
     ap.add_argument("--no-paper", action="store_true", help="skip the paper's way (SLSQP)")
+    ap.add_argument("--cold-max-iter", type=int, default=1000, help="Ipopt iteration budget of the dt-cold row")
     ap.add_argument("--methods", default=",".join(METHODS),
                     help=f"comma-separated rows to run (default all: {','.join(METHODS)}); the per-iteration "
                          "breakdown needs dt")
@@ -282,7 +283,7 @@ def main(argv=None) -> int:
         prob = GAITS[gait](args.speed)
         print(f"gait {gait} at {args.speed} m/s: dt N = {args.nodes}, spline grid {args.spline_nodes}", flush=True)
         r, dts = side_by_side(gait, prob, args.nodes, args.spline_nodes, methods, args.paper_max_iter,
-                              args.paper_budget)
+                              args.paper_budget, args.cold_max_iter)
         rows += r
         outcomes[gait] = (prob, dts)
         print_table(r)

@@ -23,6 +23,9 @@ BAD = [
     (["--gait", "B", "--speed", "1.0", "--toe-angle-range=-1:45"], "--toe-angle-range"),
     (["--gait", "B", "--speed", "1.0", "--toe-angle-range", "30:10"], "--toe-angle-range"),
     (["--gait", "B", "--speed", "1.0", "--toe-angle-range", "abc"], "--toe-angle-range"),
+    (["--gait", "A", "--speed", "1.0", "--starts", "0"], "--starts"),
+    (["--gait", "A", "--speed", "1.0", "--starts", "two"], "--starts"),
+    (["--gait", "A", "--speed", "1.0", "--refine", "-1"], "--refine"),
 ]
 
 

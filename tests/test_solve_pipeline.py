@@ -99,3 +99,14 @@ def test_refine_doubles_the_mesh_while_the_verification_fails(monkeypatch):
     calls.clear()
     monkeypatch.setattr(pipeline, "_solve_cold", lambda problem, method, nodes, run: outcome(nodes, False, False))
     assert pipeline.solve_gait(gait_a(1.0), nodes=8, refine=3).nodes == 8 and calls == []  # not converged
+
+
+def test_two_starts_keep_the_better_verified_optimum():
+    """starts = 2: dt from the spline optimum and from the first guess; the cheaper verified one is
+    kept and is the last stage, the other is recorded before it."""
+    out = pipeline.solve_gait(gait_a(1.0), nodes=8, starts=2)
+    spline, other, kept = out.stages
+    assert spline.method == "spline" and other.method == kept.method == "dt"
+    assert {other.warm, kept.warm} == {True, False}  # one from the spline, one cold
+    assert out.status == "optimal", out.report.summary()
+    assert out.final is kept and out.final.result.cost <= other.result.cost + 1e-6 * other.result.cost

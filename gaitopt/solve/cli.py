@@ -41,6 +41,11 @@ def add_parser(subparsers) -> None:
     p.add_argument("--method", default="dt", help="dt (Hermite-Simpson, default) or spline (the paper's)")
     p.add_argument("--nodes", type=str, default="20",
                    help=f"mesh intervals (dt) or grid intervals (spline), 4 to {MAX_NODES} (default 20)")
+    p.add_argument("--starts", type=str, default="2",
+                   help="dt starts of the flat-foot stage: 2 (default) from the paper's splines and from the first "
+                        "guess, the better verified optimum kept (gait B starts from it); 1: the splines only")
+    p.add_argument("--refine", type=str, default="1",
+                   help="mesh doublings if Ipopt converged but the fine-grid verification failed (default 1)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true",
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
@@ -118,6 +123,18 @@ def print_stage(stage) -> None:
           flush=True)
 
 
+def _count(text, name: str, lo: int, hi: int) -> int:
+    from gaitopt.errors import InputError
+
+    try:
+        n = int(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be an integer, got {text!r}") from None
+    if not lo <= n <= hi:
+        raise InputError(f"{name} must be {lo} to {hi}, got {n}")
+    return n
+
+
 def run(args: argparse.Namespace) -> int:
     from gaitopt import interrupt
     from gaitopt.errors import SolveError
@@ -126,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
     from gaitopt.solve.result import outcome_to_dict, summary
 
     gait, speed, nodes = parse_inputs(args)
+    starts, refine = _count(args.starts, "--starts", 1, 2), _count(args.refine, "--refine", 0, 3)
     if gait == "B":
         parse_toe_range(args.toe_angle_range)
     label = f"{gait}-impactless" if args.impactless else gait
@@ -139,7 +157,8 @@ def run(args: argparse.Namespace) -> int:
     opts = {"ipopt.print_level": 5} if args.verbose else None
     # CasADi swallows an interrupt during Ipopt's iterations: re-raise it after each stage (and here)
     outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile,
-                         progress=lambda stage: (print_stage(stage), interrupt.check()))
+                         progress=lambda stage: (print_stage(stage), interrupt.check()), refine=refine,
+                         starts=starts)
     interrupt.check()
     result = outcome_to_dict(outcome)
     print(summary(result))

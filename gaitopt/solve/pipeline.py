@@ -105,6 +105,7 @@ class _Run:
     progress: object = None
     cache: object = None  #: an :class:`~gaitopt.solve.reuse.NLPCache`, or None (build every NLP)
     spline_nodes: int | None = None
+    starts: int = 1  #: dt starts of a flat-foot gait (2: also from the first guess, the best kept)
 
     def notify(self, stage) -> None:
         if self.progress is not None:
@@ -136,7 +137,7 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, run: _Run,
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
                ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False,
-               guess=None, progress=None, cache=None, refine: int = 0) -> Outcome:
+               guess=None, progress=None, cache=None, refine: int = 0, starts: int = 1) -> Outcome:
     """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring. ``compile``:
     evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`).
 
@@ -150,6 +151,11 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     failed (a constraint broken between the points, e.g. the passive toe torque just after heel-off):
     the problem is re-solved at 2N from that optimum, its stages appended; ``outcome.nodes`` is the
     final mesh.
+    ``starts``: 2 also starts the flat-foot dt stage from the first guess (Ipopt's cold start options)
+    besides the spline optimum, and keeps the better verified optimum (both stages are in the outcome,
+    the kept one last); gait B and the impactless variants inherit it through their gait A stage. At
+    1 m/s, N = 20, gait A from the first guess reached J 577.0 against 605.8 from the spline (both
+    verified): the landscape has several minima.
 
     An impactless problem without a guess is warm-started from the same gait with an impact (its
     stages come first in the outcome), at a coarse mesh and then refined (:func:`_solve_from_impact`):
@@ -158,7 +164,7 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
         raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
-    run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes)
+    run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes, starts)
     out = _solve_from(problem, method, nodes, guess, run) if guess is not None else _solve_cold(problem, method, nodes, run)
     for _ in range(refine if method == "dt" else 0):
         if out.report.passed or not out.final.result.success:
@@ -174,6 +180,8 @@ def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:
         return _solve_from_impact(problem, method, nodes, run)
     if method == "dt" and any(p.toe_free for p in problem.phases):  # gait B from gait A's optimum
         return _solve_from_flat_foot(problem, nodes, run)
+    if method == "spline" and any(p.toe_free for p in problem.phases):  # likewise, spline from spline
+        return _solve_from_flat_foot(problem, nodes, run, method="spline")
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
     spline = PaperSpline(run.spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))
@@ -181,20 +189,32 @@ def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:
     if method == "dt":
         sp_opts.setdefault("ipopt.max_iter", SPLINE_WARM_MAX_ITER)
     st_sp = _stage(problem, spline, first, impact_guess(problem, first), False, run, sp_opts)
-    stages = [st_sp]
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
-    if method == "dt":
-        dt = HermiteSimpson(nodes)
-        if usable_warm_start(st_sp.result):
-            st_dt = _stage(problem, dt, traj, warm_values(values), True, run)
-        else:
-            st_dt = _stage(problem, dt, first, impact_guess(problem, first), False, run)
-        stages.append(st_dt)
-        traj, values = dt.trajectory(problem, st_dt.result.values), st_dt.result.values
-    return _finish(problem, method, nodes, stages, traj, values, run.verify_factor)
+    if method != "dt":
+        return _finish(problem, method, nodes, [st_sp], traj, values, run.verify_factor)
+    dt = HermiteSimpson(nodes)
+    starts = []  # (trajectory, values, warm): from the spline optimum, and/or from the first guess
+    if usable_warm_start(st_sp.result):
+        starts.append((traj, warm_values(values), True))
+    if not starts or run.starts >= 2:
+        starts.append((first, impact_guess(problem, first), False))
+    outs = []
+    for trj, vals, warm in starts:
+        st = _stage(problem, dt, trj, vals, warm, run)
+        outs.append(_finish(problem, method, nodes, [st_sp, st], dt.trajectory(problem, st.result.values),
+                            st.result.values, run.verify_factor))
+    best = best_outcome(outs)
+    best.stages = [st_sp] + [o.final for o in outs if o is not best] + [best.final]  # the kept one last
+    return best
 
 
-def _solve_from_flat_foot(problem, nodes, run: _Run) -> Outcome:
+def best_outcome(outcomes: list[Outcome]) -> Outcome:
+    """The verified optimum of least cost (ties: the earlier); if none verified, the first."""
+    ok = [o for o in outcomes if o.status == "optimal"]
+    return min(ok, key=lambda o: o.report.cost) if ok else outcomes[0]
+
+
+def _solve_from_flat_foot(problem, nodes, run: _Run, method: str = "dt") -> Outcome:
     """A gait with a toe phase, warm-started from the optimum of its flat-foot sibling (gait A for
     gait B): that motion retimed over the subphases (FLAT_SHARE_FROM_FLAT of it flat), the heel rising
     to TOE_ANGLE_FROM_FLAT in the toe phase (:func:`~gaitopt.transcription.guess.with_toe_rise`).
@@ -204,11 +224,24 @@ def _solve_from_flat_foot(problem, nodes, run: _Run) -> Outcome:
     (a violation of 1e-3 left), and dt from the first guess had not after 130 (its duals grew to 1e13).
     From gait A's optimum dt converged in 105 iterations at N = 10 to a verified optimum 22 % cheaper
     than gait A's; at N = 20 directly it crept down by small regularised steps (cost 0.85 -> 0.75 of
-    J_REF in iterations 120-160), while N = 20 from the N = 10 optimum converged in about 150."""
+    J_REF in iterations 120-160), while N = 20 from the N = 10 optimum converged in about 150.
+
+    ``method="spline"``: the same start for the paper's parameterisation, from gait A's *spline*
+    optimum, and one spline stage of gait B on ``nodes`` grid intervals (its parameters do not grow with
+    the grid, so no coarse stage)."""
     from gaitopt.problem.gait import flat_foot_sibling
     from gaitopt.solve.warm import WarmStart, retimed
     from gaitopt.transcription.guess import FLAT_SHARE_FROM_FLAT, with_toe_rise
 
+    if method == "spline":
+        prior = _solve_cold(flat_foot_sibling(problem), "spline", nodes, run)
+        shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
+                  for ph in problem.phases}
+        base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
+        traj = with_toe_rise(problem, base.trajectory)
+        out = _solve_from(problem, "spline", nodes, WarmStart(traj, impact_guess(problem, traj)), run)
+        out.stages = list(prior.stages) + out.stages
+        return out
     prior = _solve_cold(flat_foot_sibling(problem), "dt", nodes, run)
     shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
               for ph in problem.phases}

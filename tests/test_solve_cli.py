@@ -26,6 +26,7 @@ BAD = [
     (["--gait", "A", "--speed", "1.0", "--starts", "0"], "--starts"),
     (["--gait", "A", "--speed", "1.0", "--starts", "two"], "--starts"),
     (["--gait", "A", "--speed", "1.0", "--refine", "-1"], "--refine"),
+    (["--gait", "A", "--speed", "1.0", "--grade", "5"], "--grade"),
 ]
 
 

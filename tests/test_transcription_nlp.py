@@ -13,7 +13,8 @@ from gaitopt.transcription.spline import PaperSpline
 
 
 @pytest.mark.parametrize("gait", [gait_a, gait_b], ids=["A", "B"])
-@pytest.mark.parametrize("method", [HermiteSimpson(4), PaperSpline(4)], ids=["dt", "spline"])
+@pytest.mark.parametrize("method", [HermiteSimpson(4), HermiteSimpson(4, grade=1), PaperSpline(4)],
+                         ids=["dt", "dt-graded", "spline"])
 def test_structured_derivatives_equal_automatic(method, gait):
     prob = gait(1.0, trunk_roll_zero=True)
     tp = transcribe(prob, method)
@@ -64,7 +65,8 @@ def test_row_blocks_name_every_constraint():
     assert total == len(tp.lbg)
 
 
-@pytest.mark.parametrize("method", [HermiteSimpson(4), PaperSpline(4)], ids=["dt", "spline"])
+@pytest.mark.parametrize("method", [HermiteSimpson(4), HermiteSimpson(4, grade=1), PaperSpline(4)],
+                         ids=["dt", "dt-graded", "spline"])
 def test_first_guess_satisfies_lifting_and_integral_rows(method):
     """From the first guess, the rows that only define variables (the spline's lifted samples, the
     cost integrals) hold, so Ipopt starts with the guess's true cost. (The lifted q samples may be clipped

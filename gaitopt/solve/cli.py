@@ -46,6 +46,9 @@ def add_parser(subparsers) -> None:
                         "guess, the better verified optimum kept (gait B starts from it); 1: the splines only")
     p.add_argument("--refine", type=str, default="1",
                    help="mesh doublings if Ipopt converged but the fine-grid verification failed (default 1)")
+    p.add_argument("--grade", type=str, default="0",
+                   help="grade the dt mesh at each phase's ends: intervals 2^-G, ..., 1/2 of the others "
+                        "(default 0: uniform)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true",
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
@@ -144,6 +147,7 @@ def run(args: argparse.Namespace) -> int:
 
     gait, speed, nodes = parse_inputs(args)
     starts, refine = _count(args.starts, "--starts", 1, 2), _count(args.refine, "--refine", 0, 3)
+    grade = _count(args.grade, "--grade", 0, 4)
     if gait == "B":
         parse_toe_range(args.toe_angle_range)
     label = f"{gait}-impactless" if args.impactless else gait
@@ -158,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
     # CasADi swallows an interrupt during Ipopt's iterations: re-raise it after each stage (and here)
     outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile,
                          progress=lambda stage: (print_stage(stage), interrupt.check()), refine=refine,
-                         starts=starts)
+                         starts=starts, grade=grade)
     interrupt.check()
     result = outcome_to_dict(outcome)
     print(summary(result))

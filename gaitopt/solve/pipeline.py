@@ -106,6 +106,11 @@ class _Run:
     cache: object = None  #: an :class:`~gaitopt.solve.reuse.NLPCache`, or None (build every NLP)
     spline_nodes: int | None = None
     starts: int = 1  #: dt starts of a flat-foot gait (2: also from the first guess, the best kept)
+    grade: int = 0  #: dt meshes graded at each phase start (HermiteSimpson's ``grade``)
+
+    def method(self, name: str, nodes: int):
+        """The transcription ``name`` ("dt" or "spline") at ``nodes`` intervals."""
+        return HermiteSimpson(nodes, self.grade) if name == "dt" else METHODS[name](nodes)
 
     def notify(self, stage) -> None:
         if self.progress is not None:
@@ -137,7 +142,7 @@ def _stage(problem, method, guess_traj, guess_values, warm: bool, run: _Run,
 
 def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int | None = None,
                ipopt_options: dict | None = None, verify_factor: int = 4, compile: bool = False,
-               guess=None, progress=None, cache=None, refine: int = 0, starts: int = 1) -> Outcome:
+               guess=None, progress=None, cache=None, refine: int = 0, starts: int = 1, grade: int = 0) -> Outcome:
     """Solve ``problem`` with ``method`` ("dt" or "spline"); see the module docstring. ``compile``:
     evaluate the per-point derivatives as compiled C (:mod:`gaitopt.transcription.compiled`).
 
@@ -155,7 +160,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     besides the spline optimum, and keeps the better verified optimum (both stages are in the outcome,
     the kept one last); gait B and the impactless variants inherit it through their gait A stage. At
     1 m/s, N = 20, gait A from the first guess reached J 577.0 against 605.8 from the spline (both
-    verified): the landscape has several minima.
+    verified): the landscape has several minima. ``grade``: the dt meshes' first intervals of each
+    phase shortened (:class:`~gaitopt.transcription.hermite_simpson.HermiteSimpson`), 0 = uniform.
 
     An impactless problem without a guess is warm-started from the same gait with an impact (its
     stages come first in the outcome), at a coarse mesh and then refined (:func:`_solve_from_impact`):
@@ -164,7 +170,9 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
         raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
-    run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes, starts)
+    if not isinstance(grade, int) or not 0 <= grade <= 4:
+        raise InputError(f"grade must be an integer 0 to 4, got {grade!r}")
+    run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes, starts, grade)
     out = _solve_from(problem, method, nodes, guess, run) if guess is not None else _solve_cold(problem, method, nodes, run)
     for _ in range(refine if method == "dt" else 0):
         if out.report.passed or not out.final.result.success:
@@ -192,7 +200,7 @@ def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:
     traj, values = spline.trajectory(problem, st_sp.result.values), st_sp.result.values
     if method != "dt":
         return _finish(problem, method, nodes, [st_sp], traj, values, run.verify_factor)
-    dt = HermiteSimpson(nodes)
+    dt = run.method("dt", nodes)
     starts = []  # (trajectory, values, warm): from the spline optimum, and/or from the first guess
     if usable_warm_start(st_sp.result):
         starts.append((traj, warm_values(values), True))
@@ -286,7 +294,7 @@ def usable_warm_start(result) -> bool:
 
 def _solve_from(problem, method, nodes, guess, run: _Run) -> Outcome:
     """One warm stage of ``method`` from an earlier optimum ``guess``, then the verification."""
-    m = METHODS[method](nodes)
+    m = run.method(method, nodes)
     st = _stage(problem, m, guess.trajectory, warm_values(guess.values), True, run)
     return _finish(problem, method, nodes, [st], m.trajectory(problem, st.result.values), st.result.values,
                    run.verify_factor)

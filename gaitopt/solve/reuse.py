@@ -31,7 +31,8 @@ class NLPCache:
     @staticmethod
     def key(problem, method, ipopt_options: dict, compile: bool) -> tuple:
         return (problem.structure(), type(method).__name__, getattr(method, "N", getattr(method, "M", None)),
-                repr(sorted((ipopt_options or {}).items())), bool(compile))
+                getattr(method, "grade", 0), getattr(method, "toe", None), repr(sorted((ipopt_options or {}).items())),
+                bool(compile))
 
     def get(self, problem, method, ipopt_options: dict | None = None, compile: bool = False) -> tuple[Transcribed, bool]:
         """(the NLP of ``problem`` with ``method``, set to its speed; whether it was reused)."""

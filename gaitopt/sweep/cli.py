@@ -42,6 +42,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--refine", type=str, default="1",
                    help="mesh doublings of a start whose NLP converged but whose fine-grid verification failed "
                         "(default 1; 0: none)")
+    p.add_argument("--grade", type=str, default="0",
+                   help="grade the dt meshes at each phase's ends: intervals 2^-G, ..., 1/2 of the others "
+                        "(default 0: uniform)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true", help="trunk roll zero at the double support")
     p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")
@@ -60,6 +63,15 @@ def add_parser(subparsers) -> None:
     r.add_argument("csv", nargs="?", default=None, help="sweep CSV (default results/sweep/sweep.csv)")
     r.add_argument("--out", default=None, help="report file (default results/REPORT.md)")
     r.set_defaults(handler=run_report_cmd)
+
+
+def _grade(text) -> int:
+    from gaitopt.errors import InputError
+
+    g = _int(text, "--grade", 0)
+    if g > 4:
+        raise InputError(f"--grade must be 0 to 4, got {g}")
+    return g
 
 
 def _int(text, name, lo) -> int:
@@ -119,7 +131,7 @@ def config_from_args(args):
     options = {"clearance": args.clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options,
                        _int(args.max_iter, "--max-iter", 1), _int(args.stop_after, "--stop-after", 1), args.tol, seeds,
-                       args.compile, _int(args.refine, "--refine", 0))
+                       args.compile, _int(args.refine, "--refine", 0), _grade(args.grade))
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:

@@ -43,6 +43,7 @@ class SweepConfig:
     seeds: dict = field(default_factory=dict)  #: gait -> result file its first point starts from
     compile: bool = False  #: per-point derivatives as compiled C (about 30 s of gcc once, then cached)
     refine: int = 0  #: mesh doublings of a point whose NLP converged but whose verification failed
+    grade: int = 0  #: dt meshes graded at each phase's ends (HermiteSimpson's grade)
 
     def settings(self) -> dict:
         """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun)."""
@@ -53,6 +54,8 @@ class SweepConfig:
             out["compile"] = True
         if self.refine:
             out["refine"] = self.refine
+        if self.grade:
+            out["grade"] = self.grade
         return out
 
 
@@ -280,7 +283,7 @@ def _task(cfg: SweepConfig, c: _Chain, st, store) -> StartTask:
 
         guess = normalised(read_result(st.source_file)[0])
     return StartTask(c.gait, c.request.speed, st, cfg.nodes, cfg.robot, dict(cfg.options), cfg.max_iter, guess,
-                     cfg.compile, cfg.refine)
+                     cfg.compile, cfg.refine, cfg.grade)
 
 
 __all__ = ["SweepConfig", "run_sweep", "make_executor"]

@@ -72,6 +72,7 @@ class StartTask:
     guess: dict | None = field(default=None, repr=False)
     compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
     refine: int = 0  #: mesh doublings when the NLP converged but the verification failed (solve_gait)
+    grade: int = 0  #: dt meshes graded at each phase's ends (solve_gait)
 
 
 _MODELS: dict = {}  # per worker process: robot path -> (biped, dyn), built once
@@ -132,7 +133,7 @@ def _solve(problem, task: StartTask):
     from gaitopt.transcription.guess import impact_guess, nominal_step, swing_trajectory
 
     opts = {"ipopt.max_iter": int(task.max_iter)}
-    common = dict(compile=task.compile, cache=_cache(), refine=task.refine)
+    common = dict(compile=task.compile, cache=_cache(), refine=task.refine, grade=task.grade)
     k = task.start.kind
     if k == "cold":
         return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, **common)

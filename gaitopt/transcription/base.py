@@ -101,11 +101,42 @@ class Method(Protocol):
         ...
 
 
-def simpson(n_intervals: int) -> tuple[np.ndarray, np.ndarray]:
+def simpson(n_intervals: int, fractions=None) -> tuple[np.ndarray, np.ndarray]:
     """Points s (2n+1,) on [0, 1] in time order (knots at even, midpoints at odd indices) and the
-    composite-Simpson weights (summing to 1)."""
+    composite-Simpson weights (summing to 1). ``fractions`` (n,), summing to 1: the intervals' lengths
+    (default equal, 1/n each); interval i adds f_i/6, 4 f_i/6, f_i/6 to the weights of its knot,
+    midpoint and next knot."""
     N = n_intervals
-    s = np.arange(2 * N + 1) / (2 * N)
-    w = np.where(np.arange(2 * N + 1) % 2 == 1, 4.0, 2.0)
-    w[[0, -1]] = 1.0
-    return s, w / (6 * N)
+    if fractions is None:  # uniform (the exact formula, so that uniform meshes are unchanged)
+        s = np.arange(2 * N + 1) / (2 * N)
+        w = np.where(np.arange(2 * N + 1) % 2 == 1, 4.0, 2.0)
+        w[[0, -1]] = 1.0
+        return s, w / (6 * N)
+    f = np.asarray(fractions, dtype=float)
+    if f.shape != (N,) or np.any(f <= 0) or abs(f.sum() - 1.0) > 1e-12:
+        raise ValueError(f"fractions must be {N} positive numbers summing to 1")
+    knots = np.concatenate([[0.0], np.cumsum(f)])
+    knots[-1] = 1.0
+    s = np.empty(2 * N + 1)
+    s[::2], s[1::2] = knots, (knots[:-1] + knots[1:]) / 2
+    w = np.zeros(2 * N + 1)
+    w[0:-1:2] += f / 6
+    w[1::2] += 4 * f / 6
+    w[2::2] += f / 6
+    return s, w
+
+
+def graded_fractions(n_intervals: int, grade: int = 0) -> np.ndarray:
+    """Interval lengths (n,) as fractions of a phase, shortened at both its ends: proportional to
+    2^-grade, 2^-(grade-1), ..., 1/2, 1, ..., 1, 1/2, ..., 2^-grade (``grade`` = 0: a uniform mesh).
+    A phase starts with a jump (the impact's velocity, the toe's release at heel-off) after which the
+    motion changes fastest, and ends where the next jump is prepared; the constraints imposed only at
+    the points were broken between the points there (gait A at 1.6 m/s, N = 10: the lateral ZMP
+    outside the sole 5 ms after the impact; with the first intervals graded, the heel-side ZMP 23 ms
+    before the impact)."""
+    N, g = int(n_intervals), int(grade)
+    if g < 0:
+        raise ValueError(f"grade must be >= 0, got {grade!r}")
+    i = np.arange(N)
+    lengths = np.minimum(1.0, 2.0 ** (np.minimum(i, N - 1 - i) - g))
+    return lengths / lengths.sum()

@@ -28,21 +28,35 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.robot.model import NQ
-from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, simpson
+from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, graded_fractions, simpson
 
 A_MAX = 2000.0  # rad/s^2, a box on the accelerations for conditioning only (not meant to be active)
 
 
 class HermiteSimpson:
-    """Hermite-Simpson direct transcription with ``nodes`` intervals per phase."""
+    """Hermite-Simpson direct transcription with ``nodes`` intervals per phase; ``grade`` > 0 shortens
+    the first intervals of each phase (lengths proportional to 2^-grade, ..., 1/2, 1, 1, ...:
+    :func:`~gaitopt.transcription.base.graded_fractions`), where the motion changes fastest after the
+    impact or heel-off; every formula below then holds with its interval's own h_k = f_k T."""
 
     name = "dt"
 
-    def __init__(self, nodes: int = 30):
+    def __init__(self, nodes: int = 30, grade: int = 0):
         self.N = int(nodes)
+        self.grade = int(grade)
+        graded_fractions(self.N, self.grade)  # validates grade
 
     def _nodes(self, problem, phase) -> int:
         return self.N
+
+    def _fractions(self, N):
+        """Interval lengths (N,) as fractions of the phase, or None for a uniform mesh."""
+        return graded_fractions(N, self.grade) if self.grade else None
+
+    def _h(self, T, N, rows: int):
+        """Interval lengths h_k (s) as a (rows, N) expression (a scalar T / N on a uniform mesh)."""
+        f = self._fractions(N)
+        return T / N if f is None else ca.repmat(T * ca.DM(f).T, rows, 1)
 
     # --- declaration --------------------------------------------------------------------------------
     def declare(self, problem, layout) -> None:
@@ -71,7 +85,8 @@ class HermiteSimpson:
         for ph in problem.phases:
             z = var[f"{ph.name}.z"]
             q, v, a = self._split(z)
-            s, w = simpson(self._nodes(problem, ph))
+            N = self._nodes(problem, ph)
+            s, w = simpson(N, self._fractions(N))
             out.append(PhaseSamples(ph.name, q, v, a, s, w, var[f"{ph.name}.T"], z_block=f"{ph.name}.z"))
         return out
 
@@ -87,7 +102,7 @@ class HermiteSimpson:
             if not ph.toe_free:  # the toe rows are fixed to zero: their defects would be 0 = 0
                 q, v, a = q[1:, :], v[1:, :], a[1:, :]
             nr = q.shape[0]
-            h = var[f"{ph.name}.T"] / N
+            h = self._h(var[f"{ph.name}.T"], N, nr)
             k, m, k1 = slice(0, 2 * N - 1, 2), slice(1, 2 * N, 2), slice(2, 2 * N + 1, 2)
             iq = q[:, m] - (q[:, k] + q[:, k1]) / 2 - h / 8 * (v[:, k] - v[:, k1])
             iv = v[:, m] - (v[:, k] + v[:, k1]) / 2 - h / 8 * (a[:, k] - a[:, k1])
@@ -123,9 +138,9 @@ class HermiteSimpson:
         for ph in problem.phases:
             N = self._nodes(problem, ph)
             q, v, a = self._split(var[f"{ph.name}.z"])
-            h = var[f"{ph.name}.T"] / N
             k, k1 = slice(0, 2 * N - 1, 2), slice(2, 2 * N + 1, 2)
             r = slice(0 if ph.toe_free else 1, NQ)  # the toe angle too where it moves
+            h = self._h(var[f"{ph.name}.T"], N, NQ - r.start)
             lo, hi = np.tile(lim.lower[r, None], N), np.tile(lim.upper[r, None], N)
             vm = np.tile(lim.velocity[r, None], N)
             lo_in = lo.copy()
@@ -146,9 +161,12 @@ class HermiteSimpson:
             z = values[f"{ph.name}.z"]
             q, v, a = z[:NQ, ::2], z[NQ:2 * NQ, ::2], z[2 * NQ:, ::2]
             am = z[2 * NQ:, 1::2]
-            pieces.append((t0, T, N, q, v, a, am))
+            f = self._fractions(N)
+            knots = np.arange(N + 1) / N if f is None else np.concatenate([[0.0], np.cumsum(f)])
+            knots[-1] = 1.0
+            pieces.append((t0, T, N, q, v, a, am, T * knots))
             durations[ph.name] = T
-            nodes.append(t0 + T * np.arange(N + 1) / N)
+            nodes.append(t0 + T * knots)
             t0 += T
 
         edges = np.cumsum([p[1] for p in pieces])
@@ -157,10 +175,10 @@ class HermiteSimpson:
             out = np.zeros((3, len(t), NQ))
             for i, ti in enumerate(t):
                 j = min(int(np.searchsorted(edges, ti - 1e-12)), len(pieces) - 1)
-                t0_, T_, N_, q, v, a, am = pieces[j]
-                h = T_ / N_
-                k = int(np.clip(np.floor((ti - t0_) / h), 0, N_ - 1))
-                tau = np.clip((ti - t0_) / h - k, 0.0, 1.0)
+                t0_, T_, N_, q, v, a, am, tk = pieces[j]
+                k = int(np.clip(np.searchsorted(tk, ti - t0_, side="right") - 1, 0, N_ - 1))
+                h = tk[k + 1] - tk[k]
+                tau = np.clip((ti - t0_ - tk[k]) / h, 0.0, 1.0)
                 out[0, i] = _hermite(q[:, k], v[:, k], q[:, k + 1], v[:, k + 1], h, tau)
                 out[1, i] = _hermite(v[:, k], a[:, k], v[:, k + 1], a[:, k + 1], h, tau)
                 l0, l1, l2 = 2 * (tau - 0.5) * (tau - 1), -4 * tau * (tau - 1), 2 * tau * (tau - 0.5)
@@ -174,7 +192,7 @@ class HermiteSimpson:
         for ph in problem.phases:
             N = self._nodes(problem, ph)
             T = trajectory.durations[ph.name]
-            q, v, a = trajectory.sample(t0 + T * simpson(N)[0])
+            q, v, a = trajectory.sample(t0 + T * simpson(N, self._fractions(N))[0])
             layout.set_initial(f"{ph.name}.z", np.hstack([q, v, a]).T)
             layout.set_initial(f"{ph.name}.T", T)
             t0 += T

@@ -22,7 +22,8 @@ JUNCTION_NUDGE = 1e-9
 def fine_grid(trajectory, factor: int = 4) -> list[tuple[str, float, float, np.ndarray]]:
     """Per phase ``(name, t0, duration, t)``: ``factor * n + 1`` equally spaced times over the phase,
     both ends included, with ``n`` = (number of distinct ``trajectory.nodes`` in the phase) - 1 (the
-    mesh intervals; at least 1)."""
+    mesh intervals; at least 1), or, on a graded mesh, the phase's duration over its shortest interval
+    (rounded up), so that every interval has at least ``factor`` - 1 checks inside."""
     if int(factor) != factor or factor < 1:
         raise ValueError(f"factor must be an integer >= 1, got {factor!r}")
     factor = int(factor)
@@ -36,8 +37,11 @@ def fine_grid(trajectory, factor: int = 4) -> list[tuple[str, float, float, np.n
     for i, name in enumerate(names):
         t0, t1 = float(edges[i]), float(edges[i + 1])
         inside = nodes[(nodes >= t0 - eps) & (nodes <= t1 + eps)]
-        distinct = 1 + int(np.count_nonzero(np.diff(inside) > eps)) if inside.size else 0
-        n_int = max(distinct - 1, 1)
+        gaps = np.diff(inside)
+        gaps = gaps[gaps > eps]
+        n_int = max(gaps.size, 1)
+        if gaps.size and (t1 - t0) / gaps.min() > n_int * (1 + 1e-6):  # graded: the shortest interval sets it
+            n_int = int(np.ceil((t1 - t0) / gaps.min() - 1e-6))
         out.append((name, t0, t1 - t0, np.linspace(t0, t1, factor * n_int + 1)))
     return out
 

@@ -278,6 +278,7 @@ def main(argv=None) -> int:
     except InputError as e:
         print(f"benchmark: error: {e}", file=sys.stderr)
         return 2
+    prov = provenance()  # at the start: the code that runs is the code of this commit
     rows, outcomes = [], {}
     for gait in gaits:
         prob = GAITS[gait](args.speed)
@@ -302,7 +303,6 @@ def main(argv=None) -> int:
             if (r["gait"], r["method"]) == (p["gait"], p["method"]):
                 r["per_iteration"] = p
     if args.json:
-        prov = provenance()
         atomic_write_json(args.json, [dict(r, speed=args.speed, nodes=args.nodes, spline_nodes=args.spline_nodes,
                                            git_commit=prov["git_commit"], created=prov["created"]) for r in rows]
 )

@@ -81,7 +81,9 @@ def test_solve_from_a_saved_result_at_another_speed(guess):
     from gaitopt.solve.pipeline import solve_gait
 
     seen = []
-    out = solve_gait(gait_a(1.05), nodes=6, guess=guess, progress=seen.append)
+    # N = 8: from the committed optimum (the 0.327 m step since 7f561fc) N = 6 broke the lateral ZMP
+    # between its points (verification_failed, 4.5e-2 of m g L_p); N = 8 verifies in 49 iterations
+    out = solve_gait(gait_a(1.05), nodes=8, guess=guess, progress=seen.append)
     assert [s.method for s in out.stages] == ["dt"] and out.stages[0].warm and seen == out.stages
     assert out.status == "optimal", out.report.summary()
     assert out.trajectory.T == pytest.approx(out.report.step_length / 1.05, rel=1e-6)  # d = v T

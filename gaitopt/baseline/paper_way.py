@@ -104,7 +104,7 @@ def build(problem, nodes: int = 8) -> PaperWayNLP:
     for ip, ph in enumerate(problem.phases):  # the lifted samples, from the spline
         zname = f"{ph.name}.z"
         assert zname in lifted, zname
-        blocks[zname] = ca.vertcat(*method._phase_points(problem, var, ip))
+        blocks[zname] = ca.vertcat(*method.phase_points(problem, var, ip))
     bd = method.boundary(problem, var)
     blocks["impact.V_plus"], blocks["impact.impulse"] = problem.dyn.impact(bd.q_end, bd.v_end)
     for name in tp.quadratures:  # they depend on the samples only

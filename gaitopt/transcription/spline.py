@@ -140,7 +140,7 @@ class PaperSpline:
         knots = [(g["q_i"], g["v_i"]), (g["q_int"], vm), (g["q_f"], g["v_f"])]
         return knots, [(0, 1, h, 0), (1, 2, h, 0)]
 
-    def _phase_points(self, problem, var, ip):
+    def phase_points(self, problem, var, ip):
         """q, v, a (15, 2M+1) of phase ``ip`` at its grid points, from the spline."""
         knots, pieces = self._knots(problem, var)
         tp = self._toe_path(problem)
@@ -208,7 +208,7 @@ class PaperSpline:
         eqs = []
         for ip, ph in enumerate(problem.phases):
             z = var[f"{ph.name}.z"]
-            Q, V, A = self._phase_points(problem, var, ip)
+            Q, V, A = self.phase_points(problem, var, ip)
             r0 = 0 if ph.toe_free else 1  # in a flat phase the toe rows are fixed to zero
             rows = slice(r0, NQ)
             eqs += [(f"{ph.name}.lift_q", ca.vec(z[r0:NQ, :] - Q[rows, :]), 0.01),

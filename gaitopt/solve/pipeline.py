@@ -241,22 +241,14 @@ def _solve_from_flat_foot(problem, nodes, run: _Run, method: str = "dt") -> Outc
     from gaitopt.solve.warm import WarmStart, retimed
     from gaitopt.transcription.guess import FLAT_SHARE_FROM_FLAT, with_toe_rise
 
-    if method == "spline":
-        prior = _solve_cold(flat_foot_sibling(problem), "spline", nodes, run)
-        shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
-                  for ph in problem.phases}
-        base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
-        traj = with_toe_rise(problem, base.trajectory)
-        out = _solve_from(problem, "spline", nodes, WarmStart(traj, impact_guess(problem, traj)), run)
-        out.stages = list(prior.stages) + out.stages
-        return out
-    prior = _solve_cold(flat_foot_sibling(problem), "dt", nodes, run)
+    prior = _solve_cold(flat_foot_sibling(problem), method, nodes, run)
     shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
               for ph in problem.phases}
     base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
     traj = with_toe_rise(problem, base.trajectory)
-    return _coarse_then_fine(problem, "dt", min(nodes, TOE_FROM_FLAT_NODES), nodes,
-                             WarmStart(traj, impact_guess(problem, traj)), prior.stages, run)
+    coarse = nodes if method == "spline" else min(nodes, TOE_FROM_FLAT_NODES)  # the spline's parameters do not grow
+    return _coarse_then_fine(problem, method, coarse, nodes, WarmStart(traj, impact_guess(problem, traj)),
+                             prior.stages, run)
 
 
 def _solve_from_impact(problem, method, nodes, run: _Run) -> Outcome:

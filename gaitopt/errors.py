@@ -23,6 +23,20 @@ class InputError(GaitoptError):
     """
 
 
+def int_option(text, name: str, lo: int, hi: int | None = None) -> int:
+    """The integer value of command-line option ``name`` within [lo, hi] (hi None: no upper bound);
+    InputError with a one-line message otherwise."""
+    try:
+        n = int(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be an integer, got {text!r}") from None
+    if hi is None and n < lo:
+        raise InputError(f"{name} must be >= {lo}, got {n}")
+    if hi is not None and not lo <= n <= hi:
+        raise InputError(f"{name} must be {lo} to {hi}, got {n}")
+    return n
+
+
 class SolveError(GaitoptError):
     """An optimisation failed or its result could not be verified (exit 1).
 

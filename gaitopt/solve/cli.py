@@ -126,18 +126,6 @@ def print_stage(stage) -> None:
           flush=True)
 
 
-def _count(text, name: str, lo: int, hi: int) -> int:
-    from gaitopt.errors import InputError
-
-    try:
-        n = int(text)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an integer, got {text!r}") from None
-    if not lo <= n <= hi:
-        raise InputError(f"{name} must be {lo} to {hi}, got {n}")
-    return n
-
-
 def run(args: argparse.Namespace) -> int:
     from gaitopt import interrupt
     from gaitopt.errors import SolveError
@@ -146,8 +134,11 @@ def run(args: argparse.Namespace) -> int:
     from gaitopt.solve.result import outcome_to_dict, summary
 
     gait, speed, nodes = parse_inputs(args)
-    starts, refine = _count(args.starts, "--starts", 1, 2), _count(args.refine, "--refine", 0, 3)
-    grade = _count(args.grade, "--grade", 0, 4)
+    from gaitopt.errors import int_option
+    from gaitopt.transcription.hermite_simpson import MAX_GRADE
+
+    starts, refine = int_option(args.starts, "--starts", 1, 2), int_option(args.refine, "--refine", 0, 3)
+    grade = int_option(args.grade, "--grade", 0, MAX_GRADE)
     if gait == "B":
         parse_toe_range(args.toe_angle_range)
     label = f"{gait}-impactless" if args.impactless else gait

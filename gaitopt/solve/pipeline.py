@@ -26,7 +26,7 @@ import numpy as np
 from gaitopt import interrupt
 from gaitopt.errors import InputError
 from gaitopt.transcription.guess import impact_guess, swing_trajectory
-from gaitopt.transcription.hermite_simpson import HermiteSimpson
+from gaitopt.transcription.hermite_simpson import MAX_GRADE, HermiteSimpson
 from gaitopt.transcription.nlp import NLPResult, solve, transcribe
 from gaitopt.transcription.spline import PaperSpline
 
@@ -170,8 +170,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
         raise InputError(f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
     if not isinstance(nodes, int) or nodes < 4:
         raise InputError(f"nodes must be an integer >= 4, got {nodes!r}")
-    if not isinstance(grade, int) or not 0 <= grade <= 4:
-        raise InputError(f"grade must be an integer 0 to 4, got {grade!r}")
+    if not isinstance(grade, int) or not 0 <= grade <= MAX_GRADE:
+        raise InputError(f"grade must be an integer 0 to {MAX_GRADE}, got {grade!r}")
     run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes, starts, grade)
     out = _solve_from(problem, method, nodes, guess, run) if guess is not None else _solve_cold(problem, method, nodes, run)
     for _ in range(refine if method == "dt" else 0):
@@ -186,10 +186,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
 def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:
     if problem.options.get("impactless"):  # from the same gait with an impact: an easier start
         return _solve_from_impact(problem, method, nodes, run)
-    if method == "dt" and any(p.toe_free for p in problem.phases):  # gait B from gait A's optimum
-        return _solve_from_flat_foot(problem, nodes, run)
-    if method == "spline" and any(p.toe_free for p in problem.phases):  # likewise, spline from spline
-        return _solve_from_flat_foot(problem, nodes, run, method="spline")
+    if any(p.toe_free for p in problem.phases):  # gait B from gait A's optimum, by the same method
+        return _solve_from_flat_foot(problem, nodes, run, method)
     first = swing_trajectory(problem)
     # as a warm start the spline needs no fine grid: its 37 parameters do not grow with it
     spline = PaperSpline(run.spline_nodes or (nodes if method == "spline" else min(nodes, SPLINE_WARM_NODES)))

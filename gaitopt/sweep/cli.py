@@ -66,24 +66,16 @@ def add_parser(subparsers) -> None:
 
 
 def _grade(text) -> int:
-    from gaitopt.errors import InputError
+    from gaitopt.errors import int_option
+    from gaitopt.transcription.hermite_simpson import MAX_GRADE
 
-    g = _int(text, "--grade", 0)
-    if g > 4:
-        raise InputError(f"--grade must be 0 to 4, got {g}")
-    return g
+    return int_option(text, "--grade", 0, MAX_GRADE)
 
 
 def _int(text, name, lo) -> int:
-    from gaitopt.errors import InputError
+    from gaitopt.errors import int_option
 
-    try:
-        n = int(text)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an integer, got {text!r}") from None
-    if n < lo:
-        raise InputError(f"{name} must be >= {lo}, got {n}")
-    return n
+    return int_option(text, name, lo)
 
 
 def config_from_args(args):

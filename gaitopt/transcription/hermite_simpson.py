@@ -30,6 +30,7 @@ import numpy as np
 from gaitopt.robot.model import NQ
 from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, graded_fractions, simpson
 
+MAX_GRADE = 4  #: the finest grading offered: end intervals 2^-4 of the others
 A_MAX = 2000.0  # rad/s^2, a box on the accelerations for conditioning only (not meant to be active)
 
 

@@ -20,8 +20,9 @@ then single warm dt stages (a full pipeline per start costs ~3x more):
 The candidate's optimum is its cheapest verified start (the problem is the paper's: minimise J); its
 distance to the targets (:func:`~gaitopt.analysis.targets.gait_a_distance`) ranks the candidates.
 Every start is printed (flushed) and, with ``--csv``, written as a tidy CSV (one row per start).
-``--write PATH``: if a candidate meets every gait A target and verifies, write it there as a parameter
-file (each changed value's source "calibrated: ...") with its URDF; nothing is written otherwise.
+``--write PATH``: write the first candidate that meets every gait A target, else the closest verified
+one, there as a parameter file with its URDF; each changed value's source says "calibrated: ...", the
+targets it does not meet, and its range's source. Nothing is written if no candidate verified.
 """
 
 from __future__ import annotations
@@ -68,8 +69,15 @@ RANGES = [
                                        "knee speeds in walking reach about 7 rad/s); the sensitivity "
                                        "analysis found it the one parameter that moves T"),
     ("joints.hip_pitch.velocity", 2.5, 8.0, "same class range as the knee"),
+    ("joints.knee.upper", -0.35, 0.0, "the knee's extension stop, 0 (straight) to 20 deg of flexion: the "
+                                      "paper's stance knee carries one of the largest torques (Section V-B), "
+                                      "which a straight stance knee does not (its torque is near zero), and "
+                                      "position-controlled humanoids keep the knee off its straight-leg "
+                                      "singularity"),
 ]
 SYMMETRIC = {"joints.hip_yaw.range": ("joints.hip_yaw.lower", "joints.hip_yaw.upper")}
+#: parameter-file entry -> the source of its range (a symmetric range's two entries share it)
+RANGE_SOURCE = {e: src for k, _, _, src in RANGES for e in SYMMETRIC.get(k, (k,))}
 PAPER_STEP = 0.39  # m
 
 
@@ -174,16 +182,46 @@ def main(argv=None) -> int:
                     help="with --set: also evaluate the candidate with each of its values reverted to the base "
                          "robot's, one at a time (which changes matter)")
     ap.add_argument("--csv", default=None)
-    ap.add_argument("--write", default=None, help="parameter file to write if a candidate meets the targets")
+    ap.add_argument("--write", default=None,
+                    help="parameter file to write (with its URDF): the candidate meeting every gait A target, "
+                         "else the closest verified one, its unmet targets in each calibrated value's source")
+    ap.add_argument("--name", default=None, help="with --write: the written robot's name")
     a = ap.parse_args(argv)
     try:
-        return run(a)
+        return run(a, sys.argv[1:] if argv is None else list(argv))
     except InputError as e:
         print(f"calibrate: error: {e}", file=sys.stderr)
         return 2
 
 
-def run(a) -> int:
+def header(base, what: str, argv: list[str]) -> str:
+    """The written parameter file's description: what it is, and the command that wrote it."""
+    import textwrap
+
+    args, skip = [], False
+    for x in argv:  # the command without its --csv output (not part of the calibration)
+        if skip or x == "--csv":
+            skip = not skip
+            continue
+        args.append(x)
+    cmd = textwrap.wrap("python scripts/calibrate.py " + " ".join(args), 100, break_on_hyphens=False,
+                        subsequent_indent="    ")
+    intro = textwrap.wrap(
+        "Hydroid (LISV) biped, calibrated reconstruction of the paper's lost Table I (Tlalolini, Chevallereau "
+        f"& Aoustin, 2011): the robot of {base} with the values whose source says \"calibrated: ...\" changed "
+        f"so that its optima walk like the paper's (issue 7; README \"Fidelity\"). {what}.", 100)
+    return "\n".join([
+        *[f"# {line}" for line in intro],
+        "#",
+        "# Written by scripts/calibrate.py, never edited by hand; the command:",
+        *[f"#   {line}" for line in cmd],
+        "#",
+        "# Its URDF is generated from it (python scripts/generate_urdf.py PATH); loading refuses a URDF that",
+        "# is not its fresh generation.",
+    ])
+
+
+def run(a, argv: list[str] | None = None) -> int:
     base = a.robot
     params = load_params(base)
     rng = np.random.default_rng(a.seed)
@@ -259,13 +297,19 @@ def run(a) -> int:
         write_csv(a.csv, rows)
         print(f"wrote {a.csv}")
     if a.write:
-        if best_cand is None:
-            print(f"no candidate meets every gait A target: {a.write} not written")
+        chosen = best_cand or best
+        if chosen is None:
+            print(f"no candidate verified: {a.write} not written")
             return 1
-        src = {k: f"calibrated: scripts/calibrate.py seed {a.seed} candidate {best_cand['index']}, N = {a.nodes}, "
-                  f"gait A targets at 1 m/s" for k in best_cand["changes"]}
-        write_variant(base, best_cand["changes"], a.write, source=src)
-        print(f"wrote {a.write} and its URDF")
+        unmet = [k for k, v in gait_a_checks(chosen["features"]).items() if not v]
+        which = "--set" if a.set is not None else f"seed {a.seed} candidate {chosen['index']}"
+        what = (f"calibrated: scripts/calibrate.py {which}, N = {a.nodes}, gait A at {a.speed} m/s "
+                + (f"(targets not met: {', '.join(unmet)})" if unmet else "(every target met)"))
+        src = {k: f"{what}; range: {RANGE_SOURCE.get(k, 'total mass kept: the trunk absorbs the legs')}"
+               for k in chosen["changes"]}
+        write_variant(base, chosen["changes"], a.write, source=src, name=a.name, header=header(base, what, argv))
+        print(f"wrote {a.write} and its URDF: the {'candidate meeting every target' if best_cand else 'closest candidate'}"
+              + (f"; targets not met: {', '.join(unmet)}" if unmet else ""))
     return 0
 
 

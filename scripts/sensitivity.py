@@ -2,7 +2,7 @@
 active inequality constraints, and how T and the step move when re-solved at p +- 20 %.
 
     nice -n 10 python scripts/sensitivity.py [--robot PATH] [--speed 1.0] [--nodes 10] [--resolve 6]
-                                             [--frac 0.2] [--csv PATH]
+                                             [--frac 0.2] [--csv PATH] [--guess RESULT]
 
 One solve at the base robot; each dJ*/dp then costs two transcriptions (no solve, see
 gaitopt/analysis/sensitivity.py); the ``--resolve`` parameters with the largest relative sensitivity
@@ -40,7 +40,7 @@ PARAMETERS = (
     + [P(f"foot.{k}", "m") for k in ("length", "width", "ankle_height", "ankle_to_heel")]
     + [P("pelvis.hip_spacing", "m")]
     + [Parameter.symmetric_range(j) for j in ("hip_roll", "hip_yaw", "ankle_twist", "ankle_roll")]
-    + [P("joints.knee.lower", "rad"), P("joints.hip_pitch.lower", "rad"), P("joints.hip_pitch.upper", "rad"),
+    + [P("joints.knee.lower", "rad"), P("joints.knee.upper", "rad"), P("joints.hip_pitch.lower", "rad"), P("joints.hip_pitch.upper", "rad"),
        P("joints.ankle_pitch.lower", "rad"), P("joints.ankle_pitch.upper", "rad")]
     + [P(f"joints.{j}.velocity", "rad/s") for j in ("ankle_twist", "ankle_roll", "ankle_pitch", "knee",
                                                      "hip_pitch", "hip_roll", "hip_yaw")]
@@ -60,6 +60,9 @@ def main(argv=None) -> int:
     ap.add_argument("--start", choices=("default", "paper-step"), default="default",
                     help="base optimum: the pipeline's (default), or released from the optimum with the step "
                          "fixed at the paper's 0.39 m (the long-step local minimum where one exists)")
+    ap.add_argument("--guess", default=None, metavar="RESULT",
+                    help="base optimum: one dt solve warm-started from this result file (e.g. the committed "
+                         "results/gait_A_1.00.json of the same robot), instead of --start")
     ap.add_argument("--scan", nargs="+", default=None, metavar=("NAME", "VALUE"),
                     help="instead of the table: re-solve at each VALUE of parameter NAME (continuation from the "
                          "base optimum, then each value from the previous one); NAME may also be "
@@ -106,7 +109,11 @@ def run(a) -> int:
         return gait_a(a.speed, biped=b)
 
     t0 = time.perf_counter()
-    if a.start == "paper-step":
+    if a.guess is not None:
+        from gaitopt.solve.warm import load_result
+
+        out = solve_gait(make(biped), nodes=a.nodes, guess=load_result(a.guess))
+    elif a.start == "paper-step":
         fixed = make(biped)
         fixed.add_event_constraint("paper_step", lambda e: e.position("sw_toe")[0], lb=0.39, ub=0.39, scale=0.01)
         out = solve_gait(make(biped), nodes=a.nodes, guess=solve_gait(fixed, nodes=a.nodes))

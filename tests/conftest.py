@@ -1,6 +1,28 @@
-"""Shared fixtures."""
+"""Shared fixtures, and the robot of the tests.
+
+The tests of the machinery (transcription, pipeline, verification, CLI, plots) run on the
+anthropometric robot (problems/hydroid-anthropometric/): ``$GAITOPT_ROBOT`` points the default robot
+there for the session unless it is already set. On it a cold gait A solve at N = 8 takes about 250
+iterations; on the calibrated robot (problems/hydroid/hydroid.toml, the default for users) the
+paper's splines stop at their iteration cap and dt from the first guess takes about 365 iterations,
+so the suite would not fit its 10 minutes. The calibrated robot's own tests name it explicitly:
+the regression guard (each result's own robot), the calibrated gait A at 1 m/s
+(tests/test_sweep_regression.py), the reduced Fig. 9 sweep (``--robot``), and
+tests/test_robot_urdf.py (every robot file, and the default without the variable).
+"""
+
+import os
 
 import pytest
+
+from gaitopt.provenance import problems_dir
+from gaitopt.robot.model import ROBOT_ENV
+
+#: the robot of the machinery tests
+ANTHROPOMETRIC = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
+#: the calibrated robot, the users' default
+CALIBRATED = problems_dir() / "hydroid" / "hydroid.toml"
+os.environ.setdefault(ROBOT_ENV, str(ANTHROPOMETRIC))
 
 
 @pytest.fixture(scope="session")

@@ -8,11 +8,14 @@ from gaitopt.analysis.sensitivity import (Parameter, active_inequalities, base_p
                                           lagrangian)
 from gaitopt.analysis.variants import variant_biped
 from gaitopt.problem.gait import gait_a
-from gaitopt.robot.model import default_params_path, load_biped
+from gaitopt.provenance import problems_dir
+from gaitopt.robot.model import load_biped
 from gaitopt.solve.pipeline import solve_gait
 
 NODES = 8
-BASE = default_params_path()
+#: the anthropometric robot: its cold solve at N = 8 converges in about 250 iterations; the numbers
+#: below were measured on it
+BASE = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
 
 
 def make(biped):

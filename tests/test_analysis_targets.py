@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from gaitopt.analysis.targets import GaitFeatures, gait_a_checks, gait_a_distance
+from gaitopt.analysis.targets import GaitFeatures, gait_a_checks, gait_a_distance, gait_b_checks
 
 
 def features(**kw):
@@ -39,3 +39,36 @@ def test_band_edges_and_failed_solves():
     # today's anthropometric optimum (README): far from the targets
     assert gait_a_distance(features(J=181.6, T=0.151, step=0.151, width=0.365, twist_deg=-25.0,
                                     impulse_share=0.16)) > 100
+
+
+def paper_b(**kw):
+    r = dict(status="optimal", cost=3356.6, durations={"flat": 0.18, "toe": 0.24}, step_length=0.42,
+             toe_angle_deg=36.9)
+    r.update(kw)
+    return r
+
+
+def test_the_paper_gait_b_meets_every_target():
+    assert all(gait_b_checks(paper_b(), 7090.0).values())
+
+
+@pytest.mark.parametrize("change,target", [
+    (dict(durations={"flat": 0.31, "toe": 0.24}), "T_f"), (dict(durations={"flat": 0.18, "toe": 0.035}), "T_r"),
+    (dict(step_length=0.35), "step"), (dict(toe_angle_deg=5.0), "toe"), (dict(cost=1000.0), "J"),
+])
+def test_each_gait_b_band(change, target):
+    assert not gait_b_checks(paper_b(**change), 7090.0)[target]
+
+
+def test_gait_b_cost_ratio_band():
+    """J_B / J_A within 0.1 of the paper's 0.47."""
+    assert gait_b_checks(paper_b(), 3356.6 / 0.56)["ratio"] and gait_b_checks(paper_b(), 3356.6 / 0.38)["ratio"]
+    assert not gait_b_checks(paper_b(), 3356.6 / 0.58)["ratio"]
+    assert not gait_b_checks(paper_b(), 3356.6 / 0.36)["ratio"]
+
+
+def test_features_of_a_result_file():
+    r = {"status": "optimal", "cost": 577.0, "durations": {"flat": 0.3, "toe": 0.0}, "step_length": 0.3,
+         "step_width": -0.23, "twist_deg": 1.0, "vertical_impulse_share": 0.2}
+    f = GaitFeatures.of_result(r, 0.16)
+    assert (f.J, f.T, f.width, f.impulse_share, f.hip_spacing) == (577.0, 0.3, 0.23, 0.2, 0.16)

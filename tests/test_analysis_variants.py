@@ -4,10 +4,11 @@ import pytest
 
 from gaitopt.analysis.variants import get_value, set_values, variant_biped, with_fixed_total, write_variant
 from gaitopt.errors import InputError
-from gaitopt.robot.model import check_urdf_current, default_params_path, load_biped, urdf_path_for
+from gaitopt.provenance import problems_dir
+from gaitopt.robot.model import check_urdf_current, load_biped, urdf_path_for
 from gaitopt.robot.params import load_params
 
-BASE = default_params_path()
+BASE = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
 
 
 def test_set_values_changes_only_the_named_entries(tmp_path):
@@ -53,3 +54,15 @@ def test_invalid_variant_writes_nothing(tmp_path):
         write_variant(BASE, {"segments.shank_length": -0.1}, tmp_path / "bad.toml")
     assert list(tmp_path.iterdir()) == []
     assert not urdf_path_for(tmp_path / "bad.toml").exists()
+
+
+def test_header_and_name_are_replaced(tmp_path):
+    out = write_variant(BASE, {"segments.shank_length": 0.31}, tmp_path / "c.toml", name="calibrated",
+                        header="# A calibrated robot.\n# Second line.")
+    text = out.read_text()
+    assert text.startswith("# A calibrated robot.\n# Second line.\n#\n# Every entry is {value, unit, source}.")
+    assert "anthropometric reconstruction" not in text.split("[robot]")[0]
+    assert load_params(out).name == "calibrated"
+    with pytest.raises(InputError, match="comment"):
+        write_variant(BASE, {}, tmp_path / "d.toml", header="not a comment")
+    assert not (tmp_path / "d.toml").exists()

@@ -7,10 +7,11 @@ import pytest
 
 from gaitopt import cli
 from gaitopt.errors import InputError
-from gaitopt.robot.model import default_params_path
+from gaitopt.provenance import problems_dir
 from gaitopt.robot.params import BODY_KINDS, JOINT_KINDS, load_params
 
-HYDROID = default_params_path()
+#: the calibrated Hydroid (the users' default robot; the suite's default is the anthropometric one)
+HYDROID = problems_dir() / "hydroid" / "hydroid.toml"
 
 
 def test_hydroid_loads_and_masses_sum_to_paper_total():
@@ -35,7 +36,7 @@ def test_every_number_has_a_unit_and_a_source():
     for name, prm in entries:
         assert prm.source.strip(), name
         assert prm.unit.strip(), name
-        assert re.match(r"(paper text|anthropometric|assumed)", prm.source), (name, prm.source)
+        assert re.match(r"(paper text|anthropometric|assumed|calibrated)", prm.source), (name, prm.source)
 
 
 def _copy(tmp_path):
@@ -68,7 +69,7 @@ def test_missing_body_mass_names_the_field(tmp_path, body):
 
 def test_negative_mass_names_the_field(tmp_path):
     path = _copy(tmp_path)
-    _edit(path, r"(\[bodies\.thigh\]\nmass = \{ value = )4\.075", r"\g<1>-4.075")
+    _edit(path, r"(\[bodies\.thigh\]\nmass = \{ value = )([0-9.]+)", r"\g<1>-\g<2>")
     msg = _message(path)
     assert "bodies.thigh.mass" in msg and "> 0" in msg
 

@@ -3,10 +3,14 @@
 import pytest
 
 from gaitopt import cli
-from gaitopt.robot.model import default_params_path
+from gaitopt.provenance import problems_dir
 from gaitopt.robot.params import load_params
 from gaitopt.robot.summary import WIDTH
 from gaitopt.robot.urdf import JOINT_NAMES
+
+
+#: the robot whose numbers these tests check: the anthropometric reconstruction
+ROBOT = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
 
 
 @pytest.fixture(scope="module")
@@ -16,7 +20,7 @@ def output():
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        status = cli.main(["model"])
+        status = cli.main(["model", "--robot", str(ROBOT)])
     assert status == 0
     return buf.getvalue()
 
@@ -29,7 +33,7 @@ def test_fits_a_terminal_and_is_plain_text(output):
 
 
 def test_global_data(output):
-    assert "Robot 'hydroid'" in output
+    assert "Robot 'hydroid-anthropometric'" in output
     assert "40.75 kg (Pinocchio model), 40.75 kg declared" in output
     assert "9.81 m/s^2" in output and "mu = 0.75" in output
     assert "0.18 m x 0.08 m (length x width), ankle height 0.047 m" in output
@@ -52,7 +56,7 @@ def test_bodies_and_joints(output):
 
 def test_every_parameter_with_its_source(output):
     lines = output.splitlines()
-    for name, prm in load_params(default_params_path()).all_params():
+    for name, prm in load_params(ROBOT).all_params():
         line = next((ln for ln in lines if ln.startswith(name + " ")), None)
         assert line is not None, name
         assert f"{prm.value:.10g}" in line and prm.source.split()[0] in line, name
@@ -63,5 +67,5 @@ def test_print_summary_directly(capsys):
 
     from gaitopt.robot.summary import print_summary
 
-    print_summary(argparse.Namespace(robot=str(default_params_path())))
+    print_summary(argparse.Namespace(robot=str(ROBOT)))
     assert "Parameters and their provenance" in capsys.readouterr().out

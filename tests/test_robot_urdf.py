@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from gaitopt.provenance import problems_dir
-from gaitopt.robot.model import check_urdf_current, default_params_path, load_biped, urdf_path_for
+from gaitopt.robot.model import ROBOT_ENV, check_urdf_current, default_params_path, load_biped, urdf_path_for
 from gaitopt.robot.params import load_params
 from gaitopt.robot.urdf import FOOT_POINTS, JOINT_NAMES, foot_points, generate_urdf, joint_limits
 
@@ -43,6 +43,22 @@ def test_anthropometric_robot_is_the_first_reconstruction():
     assert p.total_mass == pytest.approx(40.75, abs=1e-9)
     assert p.bodies["thigh"].mass.source.startswith("anthropometric")
     assert load_biped(path).mass == pytest.approx(40.75, abs=1e-9)
+
+
+def test_default_robot_is_the_calibrated_one(monkeypatch, tmp_path):
+    """Without $GAITOPT_ROBOT the default robot is problems/hydroid/hydroid.toml, the calibrated
+    reconstruction written by scripts/calibrate.py (issue 7): its changed values say so."""
+    monkeypatch.delenv(ROBOT_ENV, raising=False)
+    path = default_params_path()
+    assert path == problems_dir() / "hydroid" / "hydroid.toml"
+    p = load_params(path)
+    assert p.name == "hydroid" and p.total_mass == pytest.approx(40.75, abs=1e-12)
+    calibrated = {n for n, prm in p.all_params() if prm.source.startswith("calibrated: scripts/calibrate.py")}
+    assert {"joints.knee.upper", "bodies.trunk.com_fraction", "bodies.trunk.mass"} <= calibrated
+    assert "Written by scripts/calibrate.py" in path.read_text().split("[robot]")[0]
+    assert load_biped(path).mass == pytest.approx(40.75, abs=1e-9)
+    monkeypatch.setenv(ROBOT_ENV, str(tmp_path / "mine.toml"))
+    assert default_params_path() == tmp_path / "mine.toml"
 
 
 def test_generation_is_deterministic_and_tracks_parameters(tmp_path):

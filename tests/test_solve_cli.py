@@ -27,6 +27,8 @@ BAD = [
     (["--gait", "A", "--speed", "1.0", "--starts", "two"], "--starts"),
     (["--gait", "A", "--speed", "1.0", "--refine", "-1"], "--refine"),
     (["--gait", "A", "--speed", "1.0", "--grade", "5"], "--grade"),
+    (["--gait", "A", "--speed", "1.0", "--guess", "no/such/result.json"], "warm-start file not found"),
+    (["--gait", "A", "--speed", "1.0", "--guess", "results/gait_B_1.00.json"], "phases"),
 ]
 
 

@@ -25,6 +25,8 @@ from gaitopt.sweep.store import read_csv  # noqa: E402
 from gaitopt.provenance import repo_root  # noqa: E402
 
 SPEEDS = "0.4,0.8,1.2,1.6,2.0,2.4"
+#: the calibrated robot, named explicitly (the suite's default robot is the anthropometric one, conftest.py)
+ROBOT = repo_root() / "problems" / "hydroid" / "hydroid.toml"
 SEED_A = repo_root() / "results" / "gait_A_1.00.json"
 SEED_B = repo_root() / "results" / "gait_B_1.00.json"
 if not (SEED_A.is_file() and SEED_B.is_file()):
@@ -38,7 +40,7 @@ def sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("fig9")
     assert main(["sweep", "--gaits", "A", "B", "B-impactless", "--speeds", SPEEDS, "--nodes", "8", "--starts", "1",
                  "--stop-after", "1", "--tol", "0.1", "--max-iter", "300", "--refine", "0", "--workers", "2", "--out", str(out),
-                 "--seed", f"A={SEED_A}", "--seed", f"B={SEED_B}", "--seed", f"B-impactless={SEED_B}"]) == 0
+                 "--robot", str(ROBOT), "--seed", f"A={SEED_A}", "--seed", f"B={SEED_B}", "--seed", f"B-impactless={SEED_B}"]) == 0
     return series(read_csv(out / "sweep.csv"))
 
 

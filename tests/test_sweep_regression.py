@@ -1,12 +1,20 @@
-"""Regression guard: every committed result re-solved on a coarse mesh (N = 8, the default pipeline)
+"""Regression guard: every committed result re-solved on a coarse mesh (N = 8, dt warm-started from the result itself)
 costs what results/regression.csv recorded, within 0.5 % (gaitopt.sweep.regression; regenerate the
 table with `python -m gaitopt.sweep.regression` when a result or the pipeline changes on purpose)."""
+
+import functools
 
 import pytest
 
 from gaitopt.sweep.regression import NODES, TOLERANCE, committed_results, read_table, resolve
 
 RESULTS = committed_results()
+
+
+@functools.cache
+def resolved(path) -> dict:
+    """The coarse re-solve of a committed result (one solve per file for the tests below)."""
+    return resolve(path)
 
 
 def test_every_committed_result_has_a_recorded_cost():
@@ -22,7 +30,42 @@ def test_coarse_resolve_matches_the_recorded_cost(path):
     rec = read_table().get(f"results/{path.name}")
     if rec is None:
         pytest.fail(f"results/{path.name} has no row in results/regression.csv (python -m gaitopt.sweep.regression)")
-    row = resolve(path)
+    row = resolved(path)
     assert row["status"] == "optimal"
     assert float(row["cost"]) == pytest.approx(float(rec["cost"]), rel=TOLERANCE), (
         f"cost {float(row['cost']):.3f} vs recorded {float(rec['cost']):.3f} (at {rec['git_commit']})")
+
+
+CALIBRATED_A = next((p for p in RESULTS if p.name == "gait_A_1.00.json"), None)
+
+
+def calibrated_gait_a() -> dict:
+    """The coarse re-solve of the committed gait A at 1 m/s, which must be the calibrated robot's."""
+    import json
+
+    if CALIBRATED_A is None:
+        pytest.skip("no committed results/gait_A_1.00.json")
+    d = json.loads(CALIBRATED_A.read_text(encoding="utf-8"))
+    assert d["model"]["params"] == "problems/hydroid/hydroid.toml" and d["speed"] == 1.0
+    assert not d["options"]["impactless"] and d["options"]["max_step_width"] is None
+    return resolved(CALIBRATED_A)
+
+
+def test_calibrated_gait_a_walks_the_paper_step():
+    """Issue 7: gait A at 1 m/s on the calibrated robot (N = 8): T_f and the step length within 15 % of
+    the paper's 0.39 s and 0.39 m."""
+    from gaitopt.analysis.targets import PAPER_A
+
+    row = calibrated_gait_a()
+    assert row["status"] == "optimal"
+    assert float(row["duration"]) == pytest.approx(PAPER_A["T"], rel=0.15)
+    assert float(row["step_length"]) == pytest.approx(PAPER_A["step"], rel=0.15)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 7, not met: the calibrated robot's gait A lands with a vertical "
+                                       "impulse share of 5.2 % (N = 8), the paper's about 0; the knee stop "
+                                       "lowered it from 18-24 % (README, Fidelity)")
+def test_calibrated_gait_a_lands_softly():
+    """Issue 7: the vertical impulse share I_z / (m g T) <= 2 % (the paper's mean vertical force equals
+    the weight)."""
+    assert float(calibrated_gait_a()["impulse_share"]) <= 0.02

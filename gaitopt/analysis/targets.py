@@ -7,7 +7,9 @@ and the robot's hip spacing (m).
 
 Gait A targets at 1 m/s (paper, Section IV; issue 7): T_f 0.39 s and step 0.39 m, each within 15 %;
 twist 6.5 deg within 3 deg; impulse share <= 2 %; a narrow step, width <= hip spacing + 0.1 m; J within
-a factor 1.5 of 7090.
+a factor 1.5 of 7090. Gait B targets at 1 m/s (Section V-B): T_f 0.18 s and T_r 0.24 s, each within 20 %;
+step 0.42 m within 15 %; final toe angle 36.9 deg within 5 deg; J_B / J_A 0.47 within 0.1; J within a
+factor 1.5 of 3356.6.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 from gaitopt.solve.result import vertical_force_means
 
 PAPER_A = {"T": 0.39, "step": 0.39, "twist_deg": 6.5, "J": 7090.0}
+PAPER_B = {"T_f": 0.18, "T_r": 0.24, "step": 0.42, "toe_deg": 36.9, "ratio": 0.47, "J": 3356.6}
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,13 @@ class GaitFeatures:
         return GaitFeatures(outcome.status, float(rep.cost), float(sum(outcome.trajectory.durations.values())),
                             float(rep.step_length), float(abs(rep.step_width)), float(rep.twist_deg), float(share),
                             float(biped.hip_spacing))
+
+    @staticmethod
+    def of_result(result: dict, hip_spacing: float) -> "GaitFeatures":
+        """The features recorded in a result file's dict (``gaitopt solve`` JSON)."""
+        return GaitFeatures(result["status"], float(result["cost"]), float(sum(result["durations"].values())),
+                            float(result["step_length"]), float(abs(result["step_width"])),
+                            float(result["twist_deg"]), float(result["vertical_impulse_share"]), float(hip_spacing))
 
     def row(self) -> dict:
         return asdict(self)
@@ -82,3 +92,17 @@ def gait_a_distance(f: GaitFeatures, weights: dict | None = None) -> float:
         "J": over(math.log(max(f.J, 1e-9) / PAPER_A["J"]), math.log(1.5)),
     }
     return float(sum(w[k] * v ** 2 for k, v in terms.items()))
+
+
+def gait_b_checks(result_b: dict, cost_a: float) -> dict[str, bool]:
+    """Each gait B target at 1 m/s, met or not, for a gait B result file's dict and the cost J_A of gait
+    A at the same speed on the same robot."""
+    d, ratio = result_b["durations"], float(result_b["cost"]) / cost_a
+    return {
+        "T_f": abs(d["flat"] / PAPER_B["T_f"] - 1) <= 0.20,
+        "T_r": abs(d["toe"] / PAPER_B["T_r"] - 1) <= 0.20,
+        "step": abs(result_b["step_length"] / PAPER_B["step"] - 1) <= 0.15,
+        "toe": abs(result_b["toe_angle_deg"] - PAPER_B["toe_deg"]) <= 5.0,
+        "ratio": abs(ratio - PAPER_B["ratio"]) <= 0.1,
+        "J": 1 / 1.5 <= float(result_b["cost"]) / PAPER_B["J"] <= 1.5,
+    }

@@ -83,16 +83,29 @@ def with_fixed_total(params: RobotParams, changes: dict[str, float]) -> dict[str
     return out
 
 
+#: the line that ends a parameter file's descriptive header (the legend of the sources follows it)
+HEADER_END = "# Every entry is {value, unit, source}."
+
+
 def write_variant(base: str | Path, changes: dict[str, float], path: str | Path,
-                  source: dict[str, str] | None = None, name: str | None = None) -> Path:
+                  source: dict[str, str] | None = None, name: str | None = None, header: str | None = None) -> Path:
     """Write the base parameter file with ``changes`` to ``path`` (a .toml), and its generated URDF
-    beside it (atomically, both). ``name``: a new robot name. Returns ``path``."""
+    beside it (atomically, both). ``name``: a new robot name. ``header``: comment lines (each starting
+    with "#") that replace the base file's description, everything before ``HEADER_END``. Returns
+    ``path``."""
     base, path = Path(base), Path(path)
     text = set_values(base.read_text(), changes, source)
     if name is not None:
         text, n = re.subn(r'(?m)^name\s*=\s*"[^"]*"', f'name = "{name}"', text, count=1)
         if n != 1:
             raise InputError(f"{base}: no robot name to replace")
+    if header is not None:
+        if not all(line.startswith("#") for line in header.rstrip("\n").split("\n")):
+            raise InputError("header: every line must be a comment starting with '#'")
+        at = text.find(HEADER_END)
+        if at < 0:
+            raise InputError(f"{base}: no line {HEADER_END!r} to end its header")
+        text = header.rstrip("\n") + "\n#\n" + text[at:]
     tmp = path.with_name(f".{path.stem}.check.toml")
     atomic_write_text(tmp, text)
     try:

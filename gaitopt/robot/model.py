@@ -185,10 +185,19 @@ def load_biped(params_path: str | Path) -> Biped:
     return Biped(params, urdf)
 
 
+#: environment variable naming the default robot's parameter file (unset: the calibrated Hydroid)
+ROBOT_ENV = "GAITOPT_ROBOT"
+
+
 def default_params_path() -> Path:
+    """The robot of every command and problem that is given none: ``$GAITOPT_ROBOT`` if set (a path to a
+    parameter file), else ``problems/hydroid/hydroid.toml`` (the calibrated Hydroid)."""
+    import os
+
     from gaitopt.provenance import problems_dir
 
-    return problems_dir() / "hydroid" / "hydroid.toml"
+    env = os.environ.get(ROBOT_ENV)
+    return Path(env) if env else problems_dir() / "hydroid" / "hydroid.toml"
 
 
 __all__ = ["Biped", "Limits", "load_biped", "check_urdf_current", "urdf_path_for", "generate_urdf", "NQ", "NA", "default_params_path"]

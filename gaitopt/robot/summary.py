@@ -40,7 +40,9 @@ def summary_lines(biped) -> list[str]:
     p = biped.params
     m = biped.chain
     out: list[str] = []
-    out.append(f"Robot {p.name!r}  (parameters: {p.path}; URDF: {biped.urdf_path.name})")
+    out.append(f"Robot {p.name!r}")
+    out.extend(textwrap.wrap(f"parameters: {p.path}; URDF: {biped.urdf_path.name}", WIDTH, initial_indent="  ",
+                             subsequent_indent="    ", break_on_hyphens=False))
     out.append(_rule("Global"))
     declared = p.robot["total_mass"].value
     out.append(f"total mass      {biped.mass:.6g} kg (Pinocchio model), {_g(declared)} kg declared, "

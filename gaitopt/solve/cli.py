@@ -54,6 +54,9 @@ def add_parser(subparsers) -> None:
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
     p.add_argument("--max-step-width", type=float, default=None, metavar="W",
                    help="bound the step width (lateral distance between the toes at landing), m")
+    p.add_argument("--guess", type=str, default=None, metavar="RESULT",
+                   help="warm-start from this result file of the same gait (any speed, mesh or robot): dt "
+                        "stages from it, no splines and no first guess")
     p.add_argument("--out", type=str, default=None, help="result file (default results/gait_<G>_<v>.json)")
     p.add_argument("--compile", action="store_true",
                    help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
@@ -118,6 +121,18 @@ def build_problem(args, gait: str, speed: float):
     return GAITS[gait](speed, biped=biped, **options)
 
 
+def load_guess(path: str, problem):
+    """The warm start of ``--guess``: a result file whose phases are the problem's (InputError if not)."""
+    from gaitopt.errors import InputError
+    from gaitopt.solve.warm import load_result
+
+    guess = load_result(path)
+    phases, want = list(guess.trajectory.durations), [ph.name for ph in problem.phases]
+    if phases != want:
+        raise InputError(f"--guess {path}: its phases {phases} are not gait {problem.name}'s {want}")
+    return guess
+
+
 def print_stage(stage) -> None:
     """One line as each NLP stage finishes (a solve otherwise prints nothing for tens of seconds)."""
     r = stage.result
@@ -149,11 +164,12 @@ def run(args: argparse.Namespace) -> int:
 
         check_cache_dir()
     problem = build_problem(args, gait, speed)
+    guess = load_guess(args.guess, problem) if args.guess is not None else None
     opts = {"ipopt.print_level": 5} if args.verbose else None
     # CasADi swallows an interrupt during Ipopt's iterations: re-raise it after each stage (and here)
     outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile,
                          progress=lambda stage: (print_stage(stage), interrupt.check()), refine=refine,
-                         starts=starts, grade=grade)
+                         starts=starts, grade=grade, guess=guess)
     interrupt.check()
     result = outcome_to_dict(outcome)
     print(summary(result))

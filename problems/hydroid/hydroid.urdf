@@ -5,51 +5,51 @@
   </link>
   <link name="st_foot">
     <inertial>
-      <origin xyz="-0.09 0 0.0235" rpy="0 0 0"/>
-      <mass value="0.590875"/>
-      <inertia ixx="0.0002943635256" ixy="0" ixz="0" iyy="0.00431944396875" iyz="0" izz="0.00431944396875"/>
+      <origin xyz="-0.117 0 0.0235" rpy="0 0 0"/>
+      <mass value="1.23"/>
+      <inertia ixx="0.00103557175488" ixy="0" ixz="0" iyy="0.015195816675" iyz="0" izz="0.015195816675"/>
     </inertial>
   </link>
   <link name="st_shank">
     <inertial>
-      <origin xyz="0 0 0.167265" rpy="0 0 0"/>
-      <mass value="1.894875"/>
-      <inertia ixx="0.015039676121" ixy="0" ixz="0" iyy="0.015039676121" iyz="0" izz="0.00171563517349"/>
+      <origin xyz="0 0 0.186624" rpy="0 0 0"/>
+      <mass value="3.27"/>
+      <inertia ixx="0.0439768468685" ixy="0" ixz="0" iyy="0.0439768468685" iyz="0" izz="0.00501661237248"/>
     </inertial>
   </link>
   <link name="st_thigh">
     <inertial>
-      <origin xyz="0 0 0.166698" rpy="0 0 0"/>
-      <mass value="4.075"/>
-      <inertia ixx="0.0367474593843" ixy="0" ixz="0" iyy="0.0367474593843" iyz="0" izz="0.0078197849667"/>
+      <origin xyz="0 0 0.162729" rpy="0 0 0"/>
+      <mass value="4.75"/>
+      <inertia ixx="0.0408190081547" ixy="0" ixz="0" iyy="0.0408190081547" iyz="0" izz="0.00868620230275"/>
     </inertial>
   </link>
   <link name="trunk">
     <inertial>
-      <origin xyz="0 0.08 0.216596" rpy="0 0 0"/>
-      <mass value="27.6285"/>
-      <inertia ixx="0.813716003652" ixy="0" ixz="0" iyy="0.813716003652" iyz="0" izz="0.120663589072"/>
+      <origin xyz="0 0.0935 0.07093" rpy="0 0 0"/>
+      <mass value="22.25"/>
+      <inertia ixx="0.655308144896" ixy="0" ixz="0" iyy="0.655308144896" iyz="0" izz="0.097173746561"/>
     </inertial>
   </link>
   <link name="sw_thigh">
     <inertial>
-      <origin xyz="0 0 -0.127302" rpy="0 0 0"/>
-      <mass value="4.075"/>
-      <inertia ixx="0.0367474593843" ixy="0" ixz="0" iyy="0.0367474593843" iyz="0" izz="0.0078197849667"/>
+      <origin xyz="0 0 -0.124271" rpy="0 0 0"/>
+      <mass value="4.75"/>
+      <inertia ixx="0.0408190081547" ixy="0" ixz="0" iyy="0.0408190081547" iyz="0" izz="0.00868620230275"/>
     </inertial>
   </link>
   <link name="sw_shank">
     <inertial>
-      <origin xyz="0 0 -0.127735" rpy="0 0 0"/>
-      <mass value="1.894875"/>
-      <inertia ixx="0.015039676121" ixy="0" ixz="0" iyy="0.015039676121" iyz="0" izz="0.00171563517349"/>
+      <origin xyz="0 0 -0.197376" rpy="0 0 0"/>
+      <mass value="3.27"/>
+      <inertia ixx="0.0439768468685" ixy="0" ixz="0" iyy="0.0439768468685" iyz="0" izz="0.00501661237248"/>
     </inertial>
   </link>
   <link name="sw_foot">
     <inertial>
-      <origin xyz="0.045 0 -0.0235" rpy="0 0 0"/>
-      <mass value="0.590875"/>
-      <inertia ixx="0.0002943635256" ixy="0" ixz="0" iyy="0.00431944396875" iyz="0" izz="0.00431944396875"/>
+      <origin xyz="0.072 0 -0.0235" rpy="0 0 0"/>
+      <mass value="1.23"/>
+      <inertia ixx="0.00103557175488" ixy="0" ixz="0" iyy="0.015195816675" iyz="0" izz="0.015195816675"/>
     </inertial>
   </link>
   <link name="st_ankle_l1">
@@ -108,7 +108,7 @@
   <joint name="st_ankle_twist" type="revolute">
     <parent link="st_foot"/>
     <child link="st_ankle_l1"/>
-    <origin xyz="-0.135 0 0.047" rpy="0 0 0"/>
+    <origin xyz="-0.189 0 0.047" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.1" upper="0.1" velocity="5" effort="115"/>
   </joint>
@@ -129,16 +129,16 @@
   <joint name="st_knee" type="revolute">
     <parent link="st_shank"/>
     <child link="st_thigh"/>
-    <origin xyz="0 0 0.295" rpy="0 0 0"/>
+    <origin xyz="0 0 0.384" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2" upper="0" velocity="7" effort="157"/>
+    <limit lower="-2" upper="-0.35" velocity="7.53" effort="157"/>
   </joint>
   <joint name="st_hip_pitch" type="revolute">
     <parent link="st_thigh"/>
     <child link="st_hip_l1"/>
-    <origin xyz="0 0 0.294" rpy="0 0 0"/>
+    <origin xyz="0 0 0.287" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.52" upper="1.6" velocity="7" effort="157"/>
+    <limit lower="-0.52" upper="1.6" velocity="3.36" effort="157"/>
   </joint>
   <joint name="st_hip_roll" type="revolute">
     <parent link="st_hip_l1"/>
@@ -152,14 +152,14 @@
     <child link="trunk"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.1" upper="0.1" velocity="5" effort="78"/>
+    <limit lower="-0.0585" upper="0.0585" velocity="5" effort="78"/>
   </joint>
   <joint name="sw_hip_yaw" type="revolute">
     <parent link="trunk"/>
     <child link="sw_hip_l1"/>
-    <origin xyz="0 0.16 0" rpy="0 0 0"/>
+    <origin xyz="0 0.187 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.1" upper="0.1" velocity="5" effort="78"/>
+    <limit lower="-0.0585" upper="0.0585" velocity="5" effort="78"/>
   </joint>
   <joint name="sw_hip_roll" type="revolute">
     <parent link="sw_hip_l1"/>
@@ -173,19 +173,19 @@
     <child link="sw_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="0.52" velocity="7" effort="157"/>
+    <limit lower="-1.6" upper="0.52" velocity="3.36" effort="157"/>
   </joint>
   <joint name="sw_knee" type="revolute">
     <parent link="sw_thigh"/>
     <child link="sw_shank"/>
-    <origin xyz="0 0 -0.294" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.287" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2" velocity="7" effort="157"/>
+    <limit lower="0.35" upper="2" velocity="7.53" effort="157"/>
   </joint>
   <joint name="sw_ankle_pitch" type="revolute">
     <parent link="sw_shank"/>
     <child link="sw_ankle_l1"/>
-    <origin xyz="0 0 -0.295" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.384" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.52" upper="0.7" velocity="6" effort="157"/>
   </joint>
@@ -211,12 +211,12 @@
   <joint name="st_heel_joint" type="fixed">
     <parent link="st_foot"/>
     <child link="st_heel"/>
-    <origin xyz="-0.18 0 0" rpy="0 0 0"/>
+    <origin xyz="-0.234 0 0" rpy="0 0 0"/>
   </joint>
   <joint name="st_sole_joint" type="fixed">
     <parent link="st_foot"/>
     <child link="st_sole"/>
-    <origin xyz="-0.09 0 0" rpy="0 0 0"/>
+    <origin xyz="-0.117 0 0" rpy="0 0 0"/>
   </joint>
   <joint name="st_sole_fl_joint" type="fixed">
     <parent link="st_foot"/>
@@ -231,17 +231,17 @@
   <joint name="st_sole_bl_joint" type="fixed">
     <parent link="st_foot"/>
     <child link="st_sole_bl"/>
-    <origin xyz="-0.18 0.04 0" rpy="0 0 0"/>
+    <origin xyz="-0.234 0.04 0" rpy="0 0 0"/>
   </joint>
   <joint name="st_sole_br_joint" type="fixed">
     <parent link="st_foot"/>
     <child link="st_sole_br"/>
-    <origin xyz="-0.18 -0.04 0" rpy="0 0 0"/>
+    <origin xyz="-0.234 -0.04 0" rpy="0 0 0"/>
   </joint>
   <joint name="sw_toe_joint" type="fixed">
     <parent link="sw_foot"/>
     <child link="sw_toe"/>
-    <origin xyz="0.135 0 -0.047" rpy="0 0 0"/>
+    <origin xyz="0.189 0 -0.047" rpy="0 0 0"/>
   </joint>
   <joint name="sw_heel_joint" type="fixed">
     <parent link="sw_foot"/>
@@ -251,17 +251,17 @@
   <joint name="sw_sole_joint" type="fixed">
     <parent link="sw_foot"/>
     <child link="sw_sole"/>
-    <origin xyz="0.045 0 -0.047" rpy="0 0 0"/>
+    <origin xyz="0.072 0 -0.047" rpy="0 0 0"/>
   </joint>
   <joint name="sw_sole_fl_joint" type="fixed">
     <parent link="sw_foot"/>
     <child link="sw_sole_fl"/>
-    <origin xyz="0.135 0.04 -0.047" rpy="0 0 0"/>
+    <origin xyz="0.189 0.04 -0.047" rpy="0 0 0"/>
   </joint>
   <joint name="sw_sole_fr_joint" type="fixed">
     <parent link="sw_foot"/>
     <child link="sw_sole_fr"/>
-    <origin xyz="0.135 -0.04 -0.047" rpy="0 0 0"/>
+    <origin xyz="0.189 -0.04 -0.047" rpy="0 0 0"/>
   </joint>
   <joint name="sw_sole_bl_joint" type="fixed">
     <parent link="sw_foot"/>
@@ -276,6 +276,6 @@
   <joint name="trunk_center_joint" type="fixed">
     <parent link="trunk"/>
     <child link="trunk_center"/>
-    <origin xyz="0 0.08 0" rpy="0 0 0"/>
+    <origin xyz="0 0.0935 0" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -1,4 +1,5 @@
-"""The solve pipeline's stages: when the spline warm start fails, dt starts from the first guess."""
+"""The solve pipeline's stages: when the spline warm start fails, dt starts from the first guess (on
+the coarse mesh COLD_DT_NODES, then refined)."""
 
 import gaitopt.solve.pipeline as pipeline
 from gaitopt.problem import gait_a
@@ -14,9 +15,12 @@ def test_dt_starts_cold_when_the_spline_stage_fails(monkeypatch):
 
     monkeypatch.setattr(pipeline, "_stage", crippled)
     out = pipeline.solve_gait(gait_a(1.0), method="dt", nodes=10)
-    spline, dt = out.stages
+    spline, dt, fine = out.stages
     assert not spline.result.success and spline.result.iterations == 3
+    # from the first guess on the coarse mesh, then refined to the mesh asked for from that optimum
+    assert dt.nodes == pipeline.COLD_DT_NODES < 10 and fine.nodes == 10 == out.nodes
     assert dt.result.success and not dt.warm and dt.stats()["warm_start"] is False
+    assert fine.result.success and fine.warm
     assert out.status == "optimal", out.report.summary()
 
 

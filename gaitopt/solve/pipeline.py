@@ -41,6 +41,10 @@ SPLINE_WARM_MAX_ITER, WARM_VIOLATION = 500, 1e-4
 TOE_FROM_FLAT_NODES = 10
 #: mesh intervals at which an impactless gait is started from the same gait with an impact (then refined)
 IMPACTLESS_FROM_NODES = 10
+#: mesh intervals of dt from the first guess when a finer mesh is asked for (then refined from its
+#: optimum): on the calibrated robot dt from the first guess at N = 20 had not converged after 17
+#: minutes, at N = 8 it took 365 iterations and the refinement to N = 20 121 (about 2 minutes in all)
+COLD_DT_NODES = 8
 WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 
 
@@ -156,8 +160,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     failed (a constraint broken between the points, e.g. the passive toe torque just after heel-off):
     the problem is re-solved at 2N from that optimum, its stages appended; ``outcome.nodes`` is the
     final mesh.
-    ``starts``: 2 also starts the flat-foot dt stage from the first guess (Ipopt's cold start options)
-    besides the spline optimum, and keeps the better verified optimum (both stages are in the outcome,
+    ``starts``: 2 also starts the flat-foot dt stage from the first guess (Ipopt's cold start options;
+    on COLD_DT_NODES intervals, then refined to ``nodes`` from that optimum) besides the spline optimum, and keeps the better verified optimum (both stages are in the outcome,
     the kept one last); gait B and the impactless variants inherit it through their gait A stage. At
     1 m/s, N = 20, gait A from the first guess reached J 577.0 against 605.8 from the spline (both
     verified): the landscape has several minima. ``grade``: the dt meshes' first intervals of each
@@ -206,11 +210,17 @@ def _solve_cold(problem, method, nodes, run: _Run) -> Outcome:
         starts.append((first, impact_guess(problem, first), False))
     outs = []
     for trj, vals, warm in starts:
-        st = _stage(problem, dt, trj, vals, warm, run)
-        outs.append(_finish(problem, method, nodes, [st_sp, st], dt.trajectory(problem, st.result.values),
-                            st.result.values, run.verify_factor))
+        m = dt if warm or nodes <= COLD_DT_NODES else run.method("dt", COLD_DT_NODES)
+        st = _stage(problem, m, trj, vals, warm, run)
+        out = _finish(problem, method, m.N, [st], m.trajectory(problem, st.result.values), st.result.values,
+                      run.verify_factor)
+        if m is not dt:  # the first guess's optimum on the coarse mesh, refined to the mesh asked for
+            fine = _solve_from(problem, method, nodes, out, run)
+            fine.stages = [st] + fine.stages
+            out = fine
+        outs.append(out)
     best = best_outcome(outs)
-    best.stages = [st_sp] + [o.final for o in outs if o is not best] + [best.final]  # the kept one last
+    best.stages = [st_sp] + [s for o in outs if o is not best for s in o.stages] + best.stages  # the kept one last
     return best
 
 

@@ -48,7 +48,10 @@ def robot_results(spec: str) -> tuple[str, dict, dict | None, float]:
         raise InputError(f"--robot {spec}: no gait_A_1.00.json in {root}")
     params = Path(a["model"]["params"])
     spacing = get_value(load_params(params if params.is_absolute() else repo_root() / params), "pelvis.hip_spacing")
-    return label, a, _load(root / "gait_B_1.00.json"), spacing
+    b = _load(root / "gait_B_1.00.json")
+    if b is not None and b["model"]["params"] != a["model"]["params"]:
+        raise InputError(f"--robot {spec}: gait B was solved on {b['model']['params']}, gait A on {params}")
+    return label, a, b, spacing
 
 
 def _durations(d: dict | None) -> str:

@@ -55,8 +55,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--max-step-width", type=float, default=None, metavar="W",
                    help="bound the step width (lateral distance between the toes at landing), m")
     p.add_argument("--guess", type=str, default=None, metavar="RESULT",
-                   help="warm-start from this result file of the same gait (any speed, mesh or robot): dt "
-                        "stages from it, no splines and no first guess")
+                   help="warm-start from this result file (any speed, mesh or robot) of the same gait, or of gait "
+                        "A for gait B (retimed with the heel rising, as from gait A's own solve): dt stages from "
+                        "it, no splines and no first guess")
     p.add_argument("--out", type=str, default=None, help="result file (default results/gait_<G>_<v>.json)")
     p.add_argument("--compile", action="store_true",
                    help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
@@ -128,8 +129,10 @@ def load_guess(path: str, problem):
 
     guess = load_result(path)
     phases, want = list(guess.trajectory.durations), [ph.name for ph in problem.phases]
-    if phases != want:
-        raise InputError(f"--guess {path}: its phases {phases} are not gait {problem.name}'s {want}")
+    flat = [ph.name for ph in problem.phases if not ph.toe_free]
+    if phases != want and not (phases == flat and flat != want):
+        raise InputError(f"--guess {path}: its phases {phases} are neither gait {problem.name}'s {want} nor its "
+                         f"flat-foot subphase's")
     return guess
 
 

@@ -177,7 +177,12 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     if not isinstance(grade, int) or not 0 <= grade <= MAX_GRADE:
         raise InputError(f"grade must be an integer 0 to {MAX_GRADE}, got {grade!r}")
     run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes, starts, grade)
-    out = _solve_from(problem, method, nodes, guess, run) if guess is not None else _solve_cold(problem, method, nodes, run)
+    if guess is None:
+        out = _solve_cold(problem, method, nodes, run)
+    elif _is_flat_foot_guess_of_toe_gait(problem, guess):  # gait B from a saved gait A, as from a cold A
+        out = _toe_gait_from(problem, method, nodes, guess, [], run)
+    else:
+        out = _solve_from(problem, method, nodes, guess, run)
     for _ in range(refine if method == "dt" else 0):
         if out.report.passed or not out.final.result.success:
             break
@@ -246,17 +251,31 @@ def _solve_from_flat_foot(problem, nodes, run: _Run, method: str = "dt") -> Outc
     optimum, and one spline stage of gait B on ``nodes`` grid intervals (its parameters do not grow with
     the grid, so no coarse stage)."""
     from gaitopt.problem.gait import flat_foot_sibling
+
+    prior = _solve_cold(flat_foot_sibling(problem), method, nodes, run)
+    return _toe_gait_from(problem, method, nodes, prior, prior.stages, run)
+
+
+def _is_flat_foot_guess_of_toe_gait(problem, guess) -> bool:
+    """A guess with the flat subphase only, for a gait with a toe phase (e.g. a saved gait A for B)."""
+    has_toe = any(p.toe_free for p in problem.phases)
+    return has_toe and list(guess.trajectory.durations) == [p.name for p in problem.phases if not p.toe_free]
+
+
+def _toe_gait_from(problem, method, nodes, prior, earlier, run: _Run) -> Outcome:
+    """A gait with a toe phase from a flat-foot optimum ``prior`` (an Outcome or a WarmStart): its
+    motion retimed over the subphases, the heel rising (see :func:`_solve_from_flat_foot`), solved at
+    TOE_FROM_FLAT_NODES, then refined to ``nodes``; ``earlier`` stages come first in the outcome."""
     from gaitopt.solve.warm import WarmStart, retimed
     from gaitopt.transcription.guess import FLAT_SHARE_FROM_FLAT, with_toe_rise
 
-    prior = _solve_cold(flat_foot_sibling(problem), method, nodes, run)
     shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT)
               for ph in problem.phases}
     base = retimed(WarmStart(prior.trajectory, warm_values(prior.values)), shares)
     traj = with_toe_rise(problem, base.trajectory)
     coarse = nodes if method == "spline" else min(nodes, TOE_FROM_FLAT_NODES)  # the spline's parameters do not grow
     return _coarse_then_fine(problem, method, coarse, nodes, WarmStart(traj, impact_guess(problem, traj)),
-                             prior.stages, run)
+                             earlier, run)
 
 
 def _solve_from_impact(problem, method, nodes, run: _Run) -> Outcome:

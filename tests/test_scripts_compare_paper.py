@@ -1,0 +1,58 @@
+"""Tests for scripts/compare_paper.py: the table of the paper's gaits against each robot's committed
+optima (no solve), and its one-line errors."""
+
+import importlib.util
+import json
+
+import pytest
+
+from gaitopt.provenance import repo_root
+
+
+@pytest.fixture(scope="module")
+def compare():
+    spec = importlib.util.spec_from_file_location("compare_paper", repo_root() / "scripts" / "compare_paper.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def result(cost, flat, toe=0.0, params="problems/hydroid/hydroid.toml"):
+    return {"status": "optimal", "cost": cost, "durations": {"flat": flat, "toe": toe}, "step_length": flat + toe,
+            "step_width": -0.2, "twist_deg": 6.0, "toe_angle_deg": 36.0 if toe else 0.0,
+            "vertical_impulse_share": 0.01, "model": {"params": params}, "git_commit": "abc"}
+
+
+def test_table_has_the_paper_and_each_robot(compare, tmp_path, capsys):
+    (tmp_path / "gait_A_1.00.json").write_text(json.dumps(result(7000.0, 0.39)))
+    (tmp_path / "gait_B_1.00.json").write_text(json.dumps(result(3300.0, 0.18, 0.24)))
+    out = tmp_path / "cmp.md"
+    assert compare.main(["--robot", f"mine={tmp_path}", "--out", str(out)]) == 0
+    text = out.read_text()
+    header = next(line for line in text.splitlines() if line.startswith("| | paper A"))
+    assert header.split("|")[2:-1] == [" paper A ", " mine A ", " paper B ", " mine B "]
+    assert "| J_B / J_A |  |  | 0.47 | 0.471 |" in text
+    assert "6/6: T, step, twist, impulse, narrow, J" in text  # a gait A like the paper's meets every target
+    assert "0.180 + 0.240" in text
+
+
+@pytest.mark.parametrize("make,needle", [
+    (lambda d: None, "no gait_A_1.00.json"),
+    (lambda d: (d / "gait_A_1.00.json").write_text(json.dumps({**result(1.0, 0.4), "status": "verification_failed"})),
+     "not a verified optimum"),
+    (lambda d: [(d / "gait_A_1.00.json").write_text(json.dumps(result(1.0, 0.4))),
+                (d / "gait_B_1.00.json").write_text(json.dumps(result(1.0, 0.2, 0.2, params="other.toml")))],
+     "gait B was solved on other.toml"),
+])
+def test_bad_input_exits_2_with_one_line(compare, tmp_path, capsys, make, needle):
+    make(tmp_path)
+    out = tmp_path / "cmp.md"
+    assert compare.main(["--robot", f"x={tmp_path}", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+    assert not out.exists()
+
+
+def test_label_without_directory(compare, capsys):
+    assert compare.main(["--robot", "nolabel"]) == 2
+    assert "LABEL=DIR" in capsys.readouterr().err

@@ -50,12 +50,18 @@ def common(s, a, b):
     return v, [va[x] for x in v], [vb[x] for x in v]
 
 
+@pytest.mark.xfail(strict=True, reason="does not hold on the calibrated robot in this reduced sweep (N = 8, one start, "
+                   "at 83870ed): at 0.4 m/s J_A = 2113.7 > J_B = 2007.3 (the bent stance knee's holding torque costs "
+                   "more per metre at low speed: J_A 2032.4 at 0.8 m/s)")
 def test_a_is_cheaper_at_the_lowest_speed(sweep):
     v, ja, jb = common(sweep, "A", "B")
     assert v and v[0] == 0.4, f"A and B not both verified at 0.4 m/s: {v}"
     assert ja[0] < jb[0], f"at {v[0]} m/s J_A = {ja[0]:.1f}, J_B = {jb[0]:.1f}"
 
 
+@pytest.mark.xfail(strict=True, reason="not measurable on the calibrated robot in this reduced sweep (N = 8, one start, "
+                   "at 83870ed): A and B verified only at 0.4 and 0.8 m/s (above, Ipopt converged and the fine-grid "
+                   "verification failed, or 300 iterations were not enough)")
 def test_b_is_cheaper_from_1_m_s_up_with_one_crossing(sweep):
     import numpy as np
 
@@ -68,15 +74,16 @@ def test_b_is_cheaper_from_1_m_s_up_with_one_crossing(sweep):
 
 
 @pytest.mark.xfail(strict=True, reason="does not hold in this reduced sweep (N = 8, 300 iterations, one start): "
-                   "measured v_max A = 1.4, B = 1.2 m/s at 08:11 on 2026-12-15 (a914e3b)")
+                   "on the calibrated robot at 83870ed A and B were both verified up to 0.8 m/s and failed at 1.2 "
+                   "(the anthropometric robot, a914e3b: v_max A = 1.4, B = 1.2 m/s)")
 def test_b_reaches_a_higher_maximum_speed(sweep):
     a, b = sweep["A"]["v_max"], sweep["B"]["v_max"]
     assert a is not None and b is not None and b > a, f"v_max A = {a}, B = {b} m/s"
 
 
-@pytest.mark.xfail(strict=True, reason="does not hold on this robot: impactless gait B costs 2.5x gait B at 1 m/s "
-                   "(N = 10: 1163.0 against 459.4, 2026-12-15); before the impulse cone was dropped from the "
-                   "impactless landing no impactless point converged at all")
+@pytest.mark.xfail(strict=True, reason="not shown in this reduced sweep: on the calibrated robot (83870ed, N = 8) no "
+                   "impactless point verified (the committed N = 20 optimum at 1 m/s costs 1.26x gait B; on the "
+                   "anthropometric robot it was 2.5x)")
 def test_impactless_b_costs_little_more_than_b_below_1_9(sweep):
     v, jb, ji = common(sweep, "B", "B-impactless")
     rel = [(x, (i - b) / b) for x, b, i in zip(v, jb, ji) if x < 1.9]

@@ -20,8 +20,6 @@ from gaitopt.robot.model import ROBOT_ENV
 
 #: the robot of the machinery tests
 ANTHROPOMETRIC = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
-#: the calibrated robot, the users' default
-CALIBRATED = problems_dir() / "hydroid" / "hydroid.toml"
 os.environ.setdefault(ROBOT_ENV, str(ANTHROPOMETRIC))
 
 
@@ -30,3 +28,19 @@ def compiled_cache(tmp_path_factory):
     """One fresh cache of compiled per-point Functions for the session: gcc runs once per distinct set
     of path and cost terms, as it would for a user."""
     return tmp_path_factory.mktemp("gaitopt-cache")
+
+
+@pytest.fixture(scope="session")
+def script():
+    """``script("calibrate")``: scripts/calibrate.py imported as a module (the scripts are not a package)."""
+    import importlib.util
+
+    from gaitopt.provenance import repo_root
+
+    def load(name: str):
+        spec = importlib.util.spec_from_file_location(name, repo_root() / "scripts" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
+    return load

@@ -286,7 +286,7 @@ def test_non_utf8_parameter_file_is_bad_input(tmp_path, capsys):
      'lower = { value = -10.0, unit = "rad", source = "assumed: +-5.7 deg; the paper', "joints.ankle_twist.lower"),
     ("[joints.ankle_twist]\naxis = \"z\"", "[joints.ankle_twist]\naxis = [\"z\"]", "joints.ankle_twist.axis"),
     ("total_mass = { value = 40.75,", "total_mass = { value = 1" + "0" * 400 + ",", "robot.total_mass"),
-    ('name = "hydroid"', 'name = "<hydroid>"', "robot.name"),
+    ('name = "hydroid-anthropometric"', 'name = "<hydroid>"', "robot.name"),
 ])
 def test_physical_ranges_and_types(tmp_path, old, new, needle):
     """Before: a com_fraction of 5.0 was accepted; an axis of ["z"] and an integer beyond the float

@@ -11,7 +11,8 @@ from gaitopt.robot.urdf import JOINT_NAMES
 
 KINDS = ("stick", "grf", "zmp", "torques", "angles")
 MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-"}
-URDF = "problems/hydroid/hydroid.urdf"
+#: the anthropometric robot's model: the numbers below are its (the suite's default robot, conftest.py)
+URDF = "problems/hydroid-anthropometric/hydroid-anthropometric.urdf"
 
 
 @pytest.fixture(scope="module")

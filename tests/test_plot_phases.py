@@ -83,4 +83,4 @@ def test_zmp_jumps_to_the_toe_line(gait_b):
     assert np.all((y_flat >= -L_p - 1e-9) & (y_flat <= 0.0)) and y_flat.max() < -1.0  # within the sole
     assert np.asarray(toe[0].get_xdata())[0] > np.asarray(flat[0].get_xdata())[-1]  # separate runs
     foot = [s for s in axx.patches]
-    assert any(p.get_label().startswith("stance foot, x in [-180, 0]") for p in foot)
+    assert any(p.get_label().startswith(f"stance foot, x in [{-L_p:.0f}, 0]") for p in foot)

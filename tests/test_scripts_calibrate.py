@@ -1,23 +1,18 @@
 """Tests for scripts/calibrate.py's search space (no solve): the Latin hypercube is stratified and every
 corner of the documented ranges is a valid robot (the parameter loader's physical checks)."""
 
-import importlib.util
 
 import numpy as np
 import pytest
 
 from gaitopt.analysis.variants import variant_biped, with_fixed_total
-from gaitopt.provenance import repo_root
 from gaitopt.robot.model import default_params_path
 from gaitopt.robot.params import load_params
 
 
 @pytest.fixture(scope="module")
-def calibrate():
-    spec = importlib.util.spec_from_file_location("calibrate", repo_root() / "scripts" / "calibrate.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def calibrate(script):
+    return script("calibrate")
 
 
 def test_every_range_has_a_source_and_is_ordered(calibrate):

@@ -1,20 +1,15 @@
 """Tests for scripts/compare_paper.py: the table of the paper's gaits against each robot's committed
 optima (no solve), and its one-line errors."""
 
-import importlib.util
 import json
 
 import pytest
 
-from gaitopt.provenance import repo_root
 
 
 @pytest.fixture(scope="module")
-def compare():
-    spec = importlib.util.spec_from_file_location("compare_paper", repo_root() / "scripts" / "compare_paper.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def compare(script):
+    return script("compare_paper")
 
 
 def result(cost, flat, toe=0.0, params="problems/hydroid/hydroid.toml"):

@@ -114,3 +114,24 @@ def test_two_starts_keep_the_better_verified_optimum():
     assert {other.warm, kept.warm} == {True, False}  # one from the spline, one cold
     assert out.status == "optimal", out.report.summary()
     assert out.final is kept and out.final.result.cost <= other.result.cost + 1e-6 * other.result.cost
+
+
+def test_a_flat_foot_guess_starts_a_toe_gait_through_the_heel_rise(monkeypatch):
+    """solve_gait(gait B, guess=a gait A result) goes the way a cold gait B goes from its gait A optimum
+    (_toe_gait_from: retimed, heel rising, coarse then fine); a gait B guess is one plain warm stage."""
+    from types import SimpleNamespace
+
+    from gaitopt.problem import gait_b
+
+    calls = []
+    monkeypatch.setattr(pipeline, "_toe_gait_from",
+                        lambda problem, method, nodes, prior, earlier, run: calls.append(("toe", nodes, earlier)) or "toe")
+    monkeypatch.setattr(pipeline, "_solve_from",
+                        lambda problem, method, nodes, guess, run: calls.append(("warm", nodes)) or "warm")
+    b = gait_b(1.0)
+    flat = SimpleNamespace(trajectory=SimpleNamespace(durations={"flat": 0.4}), values={})
+    both = SimpleNamespace(trajectory=SimpleNamespace(durations={"flat": 0.3, "toe": 0.1}), values={})
+    assert pipeline.solve_gait(b, nodes=20, guess=flat) == "toe"
+    assert pipeline.solve_gait(b, nodes=20, guess=both) == "warm"
+    assert pipeline.solve_gait(gait_a(1.0, biped=b.biped, dyn=b.dyn), nodes=20, guess=flat) == "warm"
+    assert calls == [("toe", 20, []), ("warm", 20), ("warm", 20)]

@@ -15,7 +15,8 @@ import pytest
 from gaitopt.sweep.store import VOLATILE, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
-SEED = ROOT / "results" / "gait_A_1.00.json"
+#: the anthropometric robot's gait A: the sweep runs on the suite's default robot, the anthropometric one
+SEED = ROOT / "results" / "hydroid-anthropometric" / "gait_A_1.00.json"
 ARGS = ["--gaits", "A", "--speeds", "1.0,3.0", "--nodes", "6", "--starts", "1", "--max-iter", "100",
         "--stop-after", "1", "--tol", "2.5", "--seed", f"A={SEED}"]
 

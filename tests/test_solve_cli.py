@@ -73,3 +73,15 @@ def test_solve_with_compiled_derivatives(compiled_cache, tmp_path, monkeypatch, 
     assert result["status"] == "optimal" and result["max_violation"] <= 1e-6
     assert all(st["compiled"] for st in result["solver"]["stages"])
     assert len(list(compiled_cache.glob("nodes_*.so"))) >= 1
+
+
+def test_guess_of_gait_a_is_accepted_for_gait_b():
+    """--guess: a gait B result for gait B, and a gait A result (its flat-foot subphase) for gait B."""
+    from gaitopt.problem import gait_b
+    from gaitopt.provenance import repo_root
+    from gaitopt.solve.cli import load_guess
+
+    b = gait_b(1.0)
+    for name in ("gait_A_1.00.json", "gait_B_1.00.json"):
+        g = load_guess(str(repo_root() / "results" / "hydroid-anthropometric" / name), b)
+        assert list(g.trajectory.durations)[0] == "flat"

@@ -123,14 +123,15 @@ def build_problem(args, gait: str, speed: float):
 
 
 def load_guess(path: str, problem):
-    """The warm start of ``--guess``: a result file whose phases are the problem's (InputError if not)."""
+    """The warm start of ``--guess``: a result file whose phases are the problem's, or a flat-foot result
+    for a gait with a toe phase (InputError if neither)."""
     from gaitopt.errors import InputError
+    from gaitopt.solve.pipeline import is_flat_foot_guess_of_toe_gait
     from gaitopt.solve.warm import load_result
 
     guess = load_result(path)
     phases, want = list(guess.trajectory.durations), [ph.name for ph in problem.phases]
-    flat = [ph.name for ph in problem.phases if not ph.toe_free]
-    if phases != want and not (phases == flat and flat != want):
+    if phases != want and not is_flat_foot_guess_of_toe_gait(problem, guess):
         raise InputError(f"--guess {path}: its phases {phases} are neither gait {problem.name}'s {want} nor its "
                          f"flat-foot subphase's")
     return guess

@@ -161,8 +161,8 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     the problem is re-solved at 2N from that optimum, its stages appended; ``outcome.nodes`` is the
     final mesh.
     ``starts``: 2 also starts the flat-foot dt stage from the first guess (Ipopt's cold start options;
-    on COLD_DT_NODES intervals, then refined to ``nodes`` from that optimum) besides the spline optimum, and keeps the better verified optimum (both stages are in the outcome,
-    the kept one last); gait B and the impactless variants inherit it through their gait A stage. At
+    on COLD_DT_NODES intervals, then refined to ``nodes`` from that optimum) besides the spline
+    optimum, and keeps the better verified optimum (both stages are in the outcome, the kept one last); gait B and the impactless variants inherit it through their gait A stage. At
     1 m/s, N = 20, gait A from the first guess reached J 577.0 against 605.8 from the spline (both
     verified): the landscape has several minima. ``grade``: the dt meshes' first intervals of each
     phase shortened (:class:`~gaitopt.transcription.hermite_simpson.HermiteSimpson`), 0 = uniform.
@@ -179,7 +179,7 @@ def solve_gait(problem, method: str = "dt", nodes: int = 20, spline_nodes: int |
     run = _Run(dict(ipopt_options or {}), verify_factor, compile, progress, cache, spline_nodes, starts, grade)
     if guess is None:
         out = _solve_cold(problem, method, nodes, run)
-    elif _is_flat_foot_guess_of_toe_gait(problem, guess):  # gait B from a saved gait A, as from a cold A
+    elif is_flat_foot_guess_of_toe_gait(problem, guess):  # gait B from a saved gait A, as from a cold A
         out = _toe_gait_from(problem, method, nodes, guess, [], run)
     else:
         out = _solve_from(problem, method, nodes, guess, run)
@@ -256,7 +256,7 @@ def _solve_from_flat_foot(problem, nodes, run: _Run, method: str = "dt") -> Outc
     return _toe_gait_from(problem, method, nodes, prior, prior.stages, run)
 
 
-def _is_flat_foot_guess_of_toe_gait(problem, guess) -> bool:
+def is_flat_foot_guess_of_toe_gait(problem, guess) -> bool:
     """A guess with the flat subphase only, for a gait with a toe phase (e.g. a saved gait A for B)."""
     has_toe = any(p.toe_free for p in problem.phases)
     return has_toe and list(guess.trajectory.durations) == [p.name for p in problem.phases if not p.toe_free]

@@ -17,7 +17,9 @@ Bad paths raise :class:`gaitopt.errors.InputError` with a one-line message namin
 
 from __future__ import annotations
 
+import enum
 import json
+import math
 import os
 import re
 import tempfile
@@ -225,22 +227,28 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 
 
 def to_jsonable(obj: Any) -> Any:
-    """Recursively convert numpy arrays/scalars, tuples and paths to JSON types."""
+    """Recursively convert numpy arrays/scalars, tuples, enums and paths to JSON types; a non-finite
+    float (NaN, +-inf) becomes null, so that the file is standard JSON."""
     if isinstance(obj, dict):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return obj.tolist()
+        return to_jsonable(obj.tolist()) if obj.dtype.kind == "f" and not np.all(np.isfinite(obj)) else obj.tolist()
     if isinstance(obj, np.generic):
-        return obj.item()
+        return to_jsonable(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, enum.Enum):
+        return to_jsonable(obj.value)
     if isinstance(obj, os.PathLike):
         return os.fspath(obj)
     return obj
 
 
 def atomic_write_json(path: str | os.PathLike, obj: Any) -> Path:
-    """Atomically write ``obj`` as JSON (full float precision, indent=1)."""
+    """Atomically write ``obj`` as standard JSON (full float precision, indent=1; NaN and infinities as
+    null)."""
     p = check_writable(path)
-    text = json.dumps(to_jsonable(obj), indent=1) + "\n"
+    text = json.dumps(to_jsonable(obj), indent=1, allow_nan=False) + "\n"
     return atomic_write_text(p, text)

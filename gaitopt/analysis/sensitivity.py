@@ -81,18 +81,15 @@ class BasePoint:
     lam_g: np.ndarray
     lam_x: np.ndarray
     cost: float  #: J* (N^2.m.s), the NLP's
-    method: str
-    nodes: int
+    method: object  #: the final stage's exact MethodSpec (mesh and grading included)
     stationarity: float  #: max |lam_x| over variables farther than 1e-3 (scaled) from both bounds
     lagrangian: float  #: J_REF L at the base robot; equals ``cost`` up to complementarity
     tp: object = field(default=None, repr=False)  #: the base robot's Transcribed (rows, layout)
 
 
 def _method(outcome):
-    from gaitopt.solve.pipeline import METHODS
-
-    st = outcome.final
-    return METHODS[st.method](st.nodes)
+    """The final stage's method, rebuilt exactly (its spec carries the mesh, graded or refined)."""
+    return outcome.final.method.build()
 
 
 def _pieces(tp):
@@ -130,8 +127,7 @@ def base_point(outcome, make_problem: Callable, biped) -> BasePoint:
     lam_x = -np.array(grad(x, lam_g)).ravel()
     inner = (x - lbx > 1e-3) & (ubx - x > 1e-3)
     stat = float(np.max(np.abs(lam_x[inner]), initial=0.0))
-    return BasePoint(x, lam_g, lam_x, st.result.cost, st.method, st.nodes, stat,
-                     lagrangian(tp, x, lam_g, lam_x), tp)
+    return BasePoint(x, lam_g, lam_x, st.result.cost, st.method, stat, lagrangian(tp, x, lam_g, lam_x), tp)
 
 
 def envelope_derivative(point: BasePoint, outcome, make_problem: Callable, base_params: str | Path,
@@ -151,18 +147,22 @@ def envelope_derivative(point: BasePoint, outcome, make_problem: Callable, base_
     return p, (Ls[0] - Ls[1]) / (2.0 * h)
 
 
-#: Path terms with one row per motorised joint (q1..q14), labelled by joint name in reports.
+#: Path terms with one row per motorised joint (q1..q_na), labelled by joint name in reports.
 PER_JOINT_TERMS = ("torque", "joint_angle", "joint_velocity")
 
 
-def _hull_joints(r, biped):
+def _hull_joints(r, problem):
     """Joint names of the dt method's between-point limit rows ``<phase>.hull_*`` (a joints x intervals
-    matrix stacked column-major, see HermiteSimpson.inequalities: the 14 motorised joints in a flat
-    phase, all 15 in a toe phase), or None for any other row block."""
+    matrix stacked column-major, see HermiteSimpson.inequalities: the motorised joints in a flat-foot
+    phase, the toe too in a toe phase), or None for any other row block."""
     phase, _, rest = r.name.partition(".")
     if r.kind != "method" or not rest.startswith("hull_"):
         return None
-    names = biped.actuated_names if phase == "flat" else biped.joint_names
+    toe_free = {p.name: p.toe_free for p in problem.phases}
+    if phase not in toe_free:
+        return None
+    biped = problem.biped
+    names = biped.joint_names if toe_free[phase] else biped.actuated_names
     return names if r.size % len(names) == 0 else None
 
 
@@ -193,7 +193,7 @@ def active_inequalities(point: BasePoint, biped, threshold: float = 1e-3) -> lis
         if not keep.any():
             continue
         term = r.name.split("/")[-1]
-        hull = _hull_joints(r, biped)
+        hull = _hull_joints(r, tp.problem)
         if r.kind == "path-term" and term in PER_JOINT_TERMS and r.size == len(biped.actuated_names):
             per = lam[idx].reshape(r.count, r.size) * ineq[idx].reshape(r.count, r.size)
             for k, jn in enumerate(biped.actuated_names):
@@ -205,7 +205,7 @@ def active_inequalities(point: BasePoint, biped, threshold: float = 1e-3) -> lis
         else:
             add(r.name, lam[idx][keep])
     lx = tp.layout.unpack(np.abs(point.lam_x))
-    nq = len(biped.joint_names)
+    nq = biped.dims.nq
     for name, blk in tp.layout.blocks.items():
         if not name.endswith(".z") or blk.shape[0] != 3 * nq:
             continue

@@ -17,9 +17,6 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-import numpy as np
-
-from gaitopt.solve.result import vertical_force_means
 
 PAPER_A = {"T": 0.39, "step": 0.39, "twist_deg": 6.5, "J": 7090.0}
 PAPER_B = {"T_f": 0.18, "T_r": 0.24, "step": 0.42, "toe_deg": 36.9, "ratio": 0.47, "J": 3356.6}
@@ -38,19 +35,17 @@ class GaitFeatures:
 
     @staticmethod
     def of(outcome) -> "GaitFeatures":
-        rep, biped = outcome.report, outcome.problem.biped
-        _, _, share = vertical_force_means(rep.t, np.asarray(rep.wrench)[:, 2], float(rep.impact["impulse"][2]),
-                                           biped.mass * biped.gravity)
-        return GaitFeatures(outcome.status, float(rep.cost), float(sum(outcome.trajectory.durations.values())),
-                            float(rep.step_length), float(abs(rep.step_width)), float(rep.twist_deg), float(share),
-                            float(biped.hip_spacing))
+        """The features of a solve's Outcome (through its result file: one computation of each)."""
+        from gaitopt.result import ResultFile
+
+        return GaitFeatures.of_result(ResultFile.from_outcome(outcome), outcome.problem.biped.hip_spacing)
 
     @staticmethod
-    def of_result(result: dict, hip_spacing: float) -> "GaitFeatures":
-        """The features recorded in a result file's dict (``gaitopt solve`` JSON)."""
-        return GaitFeatures(result["status"], float(result["cost"]), float(sum(result["durations"].values())),
-                            float(result["step_length"]), float(abs(result["step_width"])),
-                            float(result["twist_deg"]), float(result["vertical_impulse_share"]), float(hip_spacing))
+    def of_result(result, hip_spacing: float) -> "GaitFeatures":
+        """The features recorded in a :class:`~gaitopt.result.file.ResultFile`."""
+        return GaitFeatures(result.status.value, float(result.cost), float(result.T), float(result.step_length),
+                            float(abs(result.step_width)), float(result.twist_deg), float(result.vertical_impulse_share),
+                            float(hip_spacing))
 
     def row(self) -> dict:
         return asdict(self)
@@ -94,15 +89,15 @@ def gait_a_distance(f: GaitFeatures, weights: dict | None = None) -> float:
     return float(sum(w[k] * v ** 2 for k, v in terms.items()))
 
 
-def gait_b_checks(result_b: dict, cost_a: float) -> dict[str, bool]:
-    """Each gait B target at 1 m/s, met or not, for a gait B result file's dict and the cost J_A of gait
-    A at the same speed on the same robot."""
-    d, ratio = result_b["durations"], float(result_b["cost"]) / cost_a
+def gait_b_checks(result_b, cost_a: float) -> dict[str, bool]:
+    """Each gait B target at 1 m/s, met or not, for a gait B :class:`~gaitopt.result.file.ResultFile` and
+    the cost J_A of gait A at the same speed on the same robot."""
+    d, ratio = result_b.durations, float(result_b.cost) / cost_a
     return {
         "T_f": abs(d["flat"] / PAPER_B["T_f"] - 1) <= 0.20,
         "T_r": abs(d["toe"] / PAPER_B["T_r"] - 1) <= 0.20,
-        "step": abs(result_b["step_length"] / PAPER_B["step"] - 1) <= 0.15,
-        "toe": abs(result_b["toe_angle_deg"] - PAPER_B["toe_deg"]) <= 5.0,
+        "step": abs(result_b.step_length / PAPER_B["step"] - 1) <= 0.15,
+        "toe": abs(result_b.toe_angle_deg - PAPER_B["toe_deg"]) <= 5.0,
         "ratio": abs(ratio - PAPER_B["ratio"]) <= 0.1,
-        "J": 1 / 1.5 <= float(result_b["cost"]) / PAPER_B["J"] <= 1.5,
+        "J": 1 / 1.5 <= float(result_b.cost) / PAPER_B["J"] <= 1.5,
     }

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from gaitopt.transcription.blocks import IMPULSE, V_PLUS
 from gaitopt.transcription.layout import Layout
 from gaitopt.transcription.nlp import J_REF, transcribe
 from gaitopt.transcription.spline import PaperSpline
@@ -92,7 +93,8 @@ def build(problem, nodes: int = 8) -> PaperWayNLP:
     lay = tp.layout
     probe = lay.symbols(ca.MX.sym("x", lay.size))
     lifted = {ps.z_block for ps in method.samples(problem, probe)}
-    aux = lifted | set(tp.quadratures) | {"impact.V_plus", "impact.impulse"}
+    elastic = {n for n in lay.blocks if n.startswith("elastic.")}  # the paper's constraints are hard: slacks 0
+    aux = lifted | set(tp.quadratures) | {V_PLUS, IMPULSE} | elastic
     params = Layout()
     for b in lay.blocks.values():
         if b.name not in aux:
@@ -106,7 +108,9 @@ def build(problem, nodes: int = 8) -> PaperWayNLP:
         assert zname in lifted, zname
         blocks[zname] = ca.vertcat(*method.phase_points(problem, var, ip))
     bd = method.boundary(problem, var)
-    blocks["impact.V_plus"], blocks["impact.impulse"] = problem.dyn.impact(bd.q_end, bd.v_end)
+    blocks[V_PLUS], blocks[IMPULSE] = problem.dyn.impact(bd.q_end, bd.v_end)
+    for name in elastic:
+        blocks[name] = ca.DM.zeros(lay.blocks[name].shape)
     for name in tp.quadratures:  # they depend on the samples only
         blocks[name] = ca.DM.zeros(lay.blocks[name].shape)
     x_noint = _pack(lay, blocks)
@@ -243,6 +247,5 @@ def run(problem, nodes: int = 8, max_iter: int = 2000, time_budget: float = 1800
     res = solve(nlp, max_iter=max_iter, time_budget=time_budget, ftol=ftol, record_every=record_every,
                 progress=progress)
     traj = nlp.method.trajectory(problem, res.values)
-    report = verify(problem, traj, res.values["impact.V_plus"].ravel(), res.values["impact.impulse"].ravel(),
-                    factor=verify_factor)
+    report = verify(problem, traj, res.values[V_PLUS].ravel(), res.values[IMPULSE].ravel(), factor=verify_factor)
     return PaperWayOutcome(nlp, res, traj, report, time.perf_counter() - t0)

@@ -40,7 +40,7 @@ import casadi as ca
 
 from gaitopt.dynamics import spatial as sp
 from gaitopt.dynamics.tree import Tree
-from gaitopt.robot.model import NA, NQ, Biped
+from gaitopt.robot.model import Biped
 
 
 def _sym(name, n):
@@ -61,12 +61,15 @@ class BipedDynamics:
         self.tree = Tree(biped.chain)
         self.ftree = Tree(biped.floating)
         self._frames: dict[str, ca.Function] = {}
+        self.dims = biped.dims
+        self.nq = self.dims.nq  #: chain coordinates
+        self.nv = self.dims.nv_float  #: floating-base velocity components
 
     # ------------------------------------------------------------------ single support ---------------
     @cached_property
     def inverse_dynamics(self) -> ca.Function:
         """Joint torques (15,) and ground wrench (6,) on the stance foot, about O_s, world axes."""
-        q, v, a = _sym("q", NQ), _sym("v", NQ), _sym("a", NQ)
+        q, v, a = _sym("q", self.nq), _sym("v", self.nq), _sym("a", self.nq)
         tau, f, kin = self.tree.rnea(q, v, a)
         wrench = sp.vec6(sp.act_force(kin.oMi[1], f[1]))  # joint 1 (toe) hangs from the world at O_s
         return ca.Function("inverse_dynamics", [q, v, a], [tau, wrench], ["q", "v", "a"], ["tau", "wrench"])
@@ -107,23 +110,23 @@ class BipedDynamics:
 
     @cached_property
     def com(self) -> ca.Function:
-        q = _sym("q", NQ)
-        kin = self.tree.forward(q, ca.DM.zeros(NQ), ca.DM.zeros(NQ))
+        q = _sym("q", self.nq)
+        kin = self.tree.forward(q, ca.DM.zeros(self.nq), ca.DM.zeros(self.nq))
         return ca.Function("com", [q], [self.tree.com(kin)[0]], ["q"], ["com"])
 
     @cached_property
     def angular_momentum(self) -> ca.Function:
         """Whole-body angular momentum about O_s, world axes (kg.m^2/s); sigma[1] is the paper's sigma_ys."""
-        q, v = _sym("q", NQ), _sym("v", NQ)
-        kin = self.tree.forward(q, v, ca.DM.zeros(NQ))
+        q, v = _sym("q", self.nq), _sym("v", self.nq)
+        kin = self.tree.forward(q, v, ca.DM.zeros(self.nq))
         return ca.Function("angular_momentum", [q, v], [self.tree.momentum_world(kin)[1]], ["q", "v"], ["sigma"])
 
     @cached_property
     def mass_matrix(self) -> ca.Function:
         """Joint-space inertia M(q) (15, 15) of the chain = d tau / d a (exact, by CasADi)."""
-        q, a = _sym("q", NQ), _sym("a", NQ)
+        q, a = _sym("q", self.nq), _sym("a", self.nq)
         tree_no_g = self.tree
-        tau, _, _ = tree_no_g.rnea(q, ca.DM.zeros(NQ), a)
+        tau, _, _ = tree_no_g.rnea(q, ca.DM.zeros(self.nq), a)
         M = ca.jacobian(tau, a)
         return ca.Function("mass_matrix", [q], [ca.densify(M)], ["q"], ["M"])
 
@@ -133,8 +136,8 @@ class BipedDynamics:
         key = f"placement_{frame}"
         if key not in self._frames:
             fid = self.biped.frame_id(frame)
-            q = _sym("q", NQ)
-            kin = self.tree.forward(q, ca.DM.zeros(NQ), ca.DM.zeros(NQ))
+            q = _sym("q", self.nq)
+            kin = self.tree.forward(q, ca.DM.zeros(self.nq), ca.DM.zeros(self.nq))
             R, p = self.tree.frame_placement(kin, fid)
             self._frames[key] = ca.Function(key, [q], [p, R], ["q"], ["p", "R"])
         return self._frames[key]
@@ -144,8 +147,8 @@ class BipedDynamics:
         key = f"velocity_{frame}"
         if key not in self._frames:
             fid = self.biped.frame_id(frame)
-            q, v = _sym("q", NQ), _sym("v", NQ)
-            kin = self.tree.forward(q, v, ca.DM.zeros(NQ))
+            q, v = _sym("q", self.nq), _sym("v", self.nq)
+            kin = self.tree.forward(q, v, ca.DM.zeros(self.nq))
             lin, ang = self.tree.frame_velocity_world(kin, fid)
             self._frames[key] = ca.Function(key, [q, v], [lin, ang], ["q", "v"], ["linear", "angular"])
         return self._frames[key]
@@ -153,14 +156,14 @@ class BipedDynamics:
     # ------------------------------------------------------------------ impact ------------------------
     def _floating_kin(self, q, V):
         base = (sp.rot((0.0, 1.0, 0.0), q[0]), ca.DM.zeros(3))
-        return self.ftree.forward(q[1:], V, ca.DM.zeros(NQ + 5), base), base
+        return self.ftree.forward(q[1:], V, ca.DM.zeros(self.nv), base), base
 
     def floating_velocity(self, frame: str) -> ca.Function:
         """Twist (world axes) of a named frame for a floating-base velocity V (20,) at configuration q."""
         key = f"floating_velocity_{frame}"
         if key not in self._frames:
             fid = self.biped.frame_id(frame, self.biped.floating)
-            q, V = _sym("q", NQ), _sym("V", NQ + 5)
+            q, V = _sym("q", self.nq), _sym("V", self.nv)
             kin, _ = self._floating_kin(q, V)
             lin, ang = self.ftree.frame_velocity_world(kin, fid)
             self._frames[key] = ca.Function(key, [q, V], [lin, ang], ["q", "V"], ["linear", "angular"])
@@ -170,13 +173,13 @@ class BipedDynamics:
     def _impact_terms(self) -> ca.Function:
         """q -> floating-base mass matrix M (20, 20) and the landing foot's contact Jacobian J (6, 20)
         (twist of ``sw_toe``, world axes), both exact derivatives of the recursion."""
-        q, V, A = _sym("q", NQ), _sym("V", NQ + 5), _sym("A", NQ + 5)
+        q, V, A = _sym("q", self.nq), _sym("V", self.nv), _sym("A", self.nv)
         base = (sp.rot((0.0, 1.0, 0.0), q[0]), ca.DM.zeros(3))
         ftree = self.ftree
         saved = ftree.gravity
         ftree.gravity = ca.DM.zeros(3)
         try:
-            tau, _, _ = ftree.rnea(q[1:], ca.DM.zeros(NQ + 5), A, base)
+            tau, _, _ = ftree.rnea(q[1:], ca.DM.zeros(self.nv), A, base)
         finally:
             ftree.gravity = saved
         M = ca.jacobian(tau, A)
@@ -192,7 +195,7 @@ class BipedDynamics:
     def impact_residual(self) -> ca.Function:
         """Rigid inelastic impact (12) as equations, for a transcription to impose:
         M (V+ - V-) - J' I = 0 (20,) and J V+ = 0 (6,): the landing foot (flat) is at rest after."""
-        q, vm, Vp, imp = _sym("q", NQ), _sym("v_minus", NQ), _sym("V_plus", NQ + 5), _sym("impulse", 6)
+        q, vm, Vp, imp = _sym("q", self.nq), _sym("v_minus", self.nq), _sym("V_plus", self.nv), _sym("impulse", 6)
         M, J = self._impact_terms(q)
         Vm = self.floating_from_chain(vm)
         r = ca.vertcat(M @ (Vp - Vm) - J.T @ imp, J @ Vp)
@@ -202,22 +205,22 @@ class BipedDynamics:
     def impact(self) -> ca.Function:
         """Impact map (12): pre-impact chain state (q, v-) -> post-impact floating velocity V+ (20,) and
         the impulse (6,) on the landing foot, solving [M -J'; J 0] [V+; I] = [M V-; 0]."""
-        q, vm = ca.MX.sym("q", NQ), ca.MX.sym("v_minus", NQ)
+        q, vm = ca.MX.sym("q", self.nq), ca.MX.sym("v_minus", self.nq)
         M, J = self._impact_terms(q)
         K = ca.blockcat([[M, -J.T], [J, ca.MX.zeros(6, 6)]])
         rhs = ca.vertcat(M @ self.floating_from_chain(vm), ca.MX.zeros(6))
         sol = ca.solve(K, rhs, "lapacklu")
-        return ca.Function("impact", [q, vm], [sol[:NQ + 5], sol[NQ + 5:]], ["q", "v_minus"], ["V_plus", "impulse"])
+        return ca.Function("impact", [q, vm], [sol[:self.nv], sol[self.nv:]], ["q", "v_minus"], ["V_plus", "impulse"])
 
     # ------------------------------------------------------------------ relabeling --------------------
     @cached_property
     def relabel(self) -> ca.Function:
         """(15)-(17): end-of-step (q, v) -> next step's (q', v') = ((0, E q_1:14), (0, E v_1:14)).
         ``v`` is the chain velocity relative to the landing foot (the joint part of V+ after impact)."""
-        q, v = _sym("q", NQ), _sym("v", NQ)
+        q, v = _sym("q", self.nq), _sym("v", self.nq)
         E = ca.DM(self.biped.relabel_matrix)
         return ca.Function("relabel", [q, v], [ca.vertcat(0, E @ q[1:]), ca.vertcat(0, E @ v[1:])],
                            ["q", "v"], ["q_next", "v_next"])
 
 
-__all__ = ["BipedDynamics", "NQ", "NA"]
+__all__ = ["BipedDynamics"]

@@ -1,12 +1,11 @@
-"""Load and validate a result JSON (as written by ``gaitopt solve``) for plotting.
+"""The figures' view of a result file (read and validated by :class:`gaitopt.result.file.ResultFile`).
 
-Only the keys the figures need are required; anything else is optional. Every problem raises
-:class:`gaitopt.errors.InputError` with a one-line message naming the file and the key.
+Every problem raises :class:`gaitopt.errors.InputError` with a one-line message naming the file and
+the key.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,14 +14,9 @@ import numpy as np
 
 from gaitopt.errors import InputError
 
-NQ = 15  #: chain coordinates (passive toe + 14 motorised joints)
+from gaitopt.robot.model import NQ  # the figures draw the Hydroid's chain (its 15 coordinates)
+
 PHASES = ("flat", "toe")
-
-#: largest magnitude of a plotted value (larger ones are corrupt data: axis limits would overflow)
-MAX_ABS = 1e12
-
-#: trajectory key -> number of columns (None: a 1-D array)
-_TRAJECTORY = {"t": None, "phase": None, "q": NQ, "tau": NQ, "ground_wrench": 6, "zmp": 2}
 
 
 @dataclass(frozen=True)
@@ -112,109 +106,34 @@ class Result:
         return ", ".join(parts)
 
 
-def _get(doc: dict, key: str, where: str, path: Path):
-    if not isinstance(doc, dict):
-        raise InputError(f"{path}: {where or 'top level'} is not a JSON object")
-    if key not in doc:
-        raise InputError(f"{path}: missing key '{where + '.' if where else ''}{key}'")
-    return doc[key]
-
-
-def _number(value, name: str, path: Path, optional: bool = False) -> float | None:
-    if value is None and optional:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(f"{path}: '{name}' must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _array(value, name: str, cols: int | None, n: int | None, path: Path) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{path}: 'trajectory.{name}' is not a numeric array") from None
-    want = (n if n is not None else "N",) + (() if cols is None else (cols,))
-    if a.ndim != len(want) or (cols is not None and a.shape[1] != cols) or (n is not None and a.shape[0] != n):
-        raise InputError(f"{path}: 'trajectory.{name}' has shape {a.shape}, expected "
-                         f"({', '.join(str(w) for w in want)}{',' if len(want) == 1 else ''})")
-    bad = np.argwhere(~(np.abs(a) <= MAX_ABS))  # also NaN
-    if len(bad):
-        idx = ", ".join(str(int(i)) for i in bad[0])
-        v = float(a[tuple(bad[0])])
-        what = "not finite" if not math.isfinite(v) else f"beyond +-{MAX_ABS:g}"
-        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
-        raise InputError(f"{path}: 'trajectory.{name}[{idx}]' is {v!r}: {what}{more}")
-    return a
-
-
 def load_result(path: str | Path) -> Result:
-    """Read and validate the result file at ``path``."""
+    """Read and validate the result file at ``path`` (:meth:`gaitopt.result.file.ResultFile.load`: every
+    key, shape and value, one line naming the key otherwise) and take the figures' view of it. The
+    model's URDF named in the result must resolve inside the repository's ``problems/``."""
+    from gaitopt.provenance import problems_dir, repo_root
+    from gaitopt.result import ResultFile
+    from gaitopt.result.schema import inside
+
+    rf = ResultFile.load(path)
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"result file not found: {p}")
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError(f"{p}: not a UTF-8 text file") from None
-    except json.JSONDecodeError as e:
-        raise InputError(f"{p}: invalid JSON: {e.msg} (line {e.lineno}, column {e.colno})") from None
-    except OSError as e:
-        raise InputError(f"cannot read {p}: {e.strerror}") from None
-
-    gait = _get(doc, "gait", "", p)
-    if not isinstance(gait, str):
-        raise InputError(f"{p}: 'gait' must be a string, got {gait!r}")
-    speed = _number(_get(doc, "speed", "", p), "speed", p)
-    model = _get(doc, "model", "", p)
-    urdf = _get(model, "urdf", "model", p)
-    if not isinstance(urdf, str) or not urdf:
-        raise InputError(f"{p}: 'model.urdf' must be a non-empty string")
-    names = model.get("joint_names")
-    if names is not None and (not isinstance(names, list) or len(names) != NQ
-                              or not all(isinstance(s, str) for s in names)):
-        raise InputError(f"{p}: 'model.joint_names' must be a list of {NQ} strings")
-
-    traj = _get(doc, "trajectory", "", p)
-    for k in _TRAJECTORY:
-        _get(traj, k, "trajectory", p)
-    t = _array(traj["t"], "t", None, None, p)
-    n = len(t)
-    if n < 2:
-        raise InputError(f"{p}: 'trajectory.t' needs at least 2 samples, got {n}")
-    if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
-        raise InputError(f"{p}: 'trajectory.t' must be finite and non-decreasing")
-    phase = traj["phase"]
-    if not isinstance(phase, list) or len(phase) != n:
-        raise InputError(f"{p}: 'trajectory.phase' must be a list of {n} strings")
-    bad = sorted({str(s) for s in phase} - set(PHASES))
-    if bad:
-        raise InputError(f"{p}: 'trajectory.phase' has unknown value(s) {', '.join(bad)} "
-                         f"(expected {' or '.join(PHASES)})")
-    arrays = {k: _array(traj[k], k, c, n, p) for k, c in _TRAJECTORY.items() if k not in ("t", "phase")}
-
-    durations = doc.get("durations") or {}
-    if not isinstance(durations, dict):
-        raise InputError(f"{p}: 'durations' must be an object")
-    durations = {k: _number(v, f"durations.{k}", p) for k, v in durations.items() if v is not None}
-    options = doc.get("options") or {}
-    if not isinstance(options, dict):
-        raise InputError(f"{p}: 'options' must be an object")
-    impactless = options.get("impactless")
-    impactless = False if impactless is None else impactless
-    if not isinstance(impactless, bool):
-        raise InputError(f"{p}: 'options.impactless' must be true or false, got {impactless!r}")
-    params = model.get("params")
-    if params is not None and (not isinstance(params, str) or not params):
-        raise InputError(f"{p}: 'model.params' must be a non-empty string")
+    tr = rf.trajectory
+    if tr is None:
+        raise InputError(f"{p}: no trajectory to draw (status {rf.status.value})")
+    urdf = Path(rf.model.urdf)
+    if not inside(urdf if urdf.is_absolute() else repo_root() / urdf, problems_dir()):
+        raise InputError(f"{p}: 'model.urdf' {rf.model.urdf!r} is not inside {problems_dir()}")
+    if rf.model.params and not inside(Path(rf.model.params) if Path(rf.model.params).is_absolute()
+                                      else repo_root() / rf.model.params, problems_dir()):
+        raise InputError(f"{p}: 'model.params' {rf.model.params!r} is not inside {problems_dir()}")
+    if len(rf.model.joint_names) != NQ:
+        raise InputError(f"{p}: 'model.joint_names' must be a list of {NQ} strings (the figures draw the Hydroid)")
     return Result(
-        path=p, gait=gait, speed=speed, urdf=urdf, t=t, phase=np.array(phase, dtype=str),
-        q=arrays["q"], tau=arrays["tau"], wrench=arrays["ground_wrench"], zmp=arrays["zmp"],
-        joint_names=tuple(names) if names is not None else None, durations=durations,
-        step_length=_number(doc.get("step_length"), "step_length", p, optional=True),
-        step_width=_number(doc.get("step_width"), "step_width", p, optional=True),
-        cost=_number(doc.get("cost"), "cost", p, optional=True),
-        status=str(doc["status"]) if doc.get("status") is not None else None,
-        method=str(doc["method"]) if doc.get("method") is not None else None,
-        impactless=impactless, params=params,
-        toe_angle_deg=_number(doc.get("toe_angle_deg"), "toe_angle_deg", p, optional=True),
-    )
+        path=p, gait=rf.gait, speed=rf.speed, urdf=rf.model.urdf, t=tr.t, phase=np.array(tr.phase, dtype=str),
+        q=tr.q, tau=tr.tau, wrench=tr.ground_wrench, zmp=tr.zmp, joint_names=tuple(rf.model.joint_names),
+        durations=dict(rf.durations), step_length=_opt(rf.step_length), step_width=_opt(rf.step_width),
+        cost=_opt(rf.cost), status=rf.status.value, method=rf.method.name, impactless=rf.impactless,
+        params=rf.model.params or None, toe_angle_deg=_opt(rf.toe_angle_deg))
+
+
+def _opt(x):
+    return None if x is None or not math.isfinite(x) else float(x)

@@ -16,13 +16,20 @@ Example -- add a constraint and a cost term by name, with the model's CasADi Fun
 from __future__ import annotations
 
 import math
+from copy import copy
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gaitopt.errors import InputError
 from gaitopt.problem import library as lib
+from gaitopt.problem.spec import DEFAULT_TOE_ANGLE_RANGE, GaitSpec  # noqa: F401 (re-exported)
 from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint, Registry
+
+if TYPE_CHECKING:
+    from gaitopt.dynamics.symbolic import BipedDynamics
+    from gaitopt.robot.model import Biped
 
 
 @dataclass(frozen=True)
@@ -59,17 +66,18 @@ TOE = Phase("toe", duration_bounds=(0.02, 1.0), weight=0.25)
 
 @dataclass
 class GaitProblem:
-    """One step of a cyclic gait for a biped at an imposed speed (m/s)."""
+    """One step of a cyclic gait for a biped at an imposed speed: its :class:`~gaitopt.problem.spec.GaitSpec`
+    (gait, speed m/s, options), the robot and its dynamics, the phases, and the terms by name."""
 
     name: str
-    biped: object
-    dyn: object
+    biped: "Biped"
+    dyn: "BipedDynamics"
     speed: float
     phases: tuple[Phase, ...]
     path: Registry = field(default_factory=Registry)
     events: Registry = field(default_factory=Registry)
     costs: Registry = field(default_factory=Registry)
-    options: dict = field(default_factory=dict)
+    spec: GaitSpec = field(default_factory=GaitSpec)
 
     # --- the problem API: terms by name --------------------------------------------------------------
     def add_path_constraint(self, name, fn, lb=0.0, ub=math.inf, scale=1.0, phases=None, doc="", margin=0.0):
@@ -88,19 +96,40 @@ class GaitProblem:
         """Add ``weight * (1/d) int fn(ctx) dt`` to the cost."""
         return self.costs.add(CostTerm(name, fn, weight, phases, doc))
 
+    @property
+    def label(self) -> str:
+        """"A", "B" or "B-impactless" (:attr:`GaitSpec.label`)."""
+        return self.spec.label
+
+    @property
+    def impactless(self) -> bool:
+        return self.spec.impactless
+
+    @property
+    def has_toe_phase(self) -> bool:
+        return any(p.toe_free for p in self.phases)
+
     def phase_names(self) -> tuple[str, ...]:
         return tuple(p.name for p in self.phases)
 
+    def at_speed(self, speed: float) -> "GaitProblem":
+        """The same problem (terms included) at another speed: the transcribed NLP is shared
+        (:meth:`structure` is unchanged; the speed is the NLP's parameter)."""
+        out = copy(self)
+        out.spec = self.spec.replace(speed=speed)
+        out.speed = out.spec.speed
+        return out
+
     def structure(self) -> tuple:
         """What the transcribed NLP depends on besides the speed (the NLP's parameter): the gait, the
-        robot and dynamics objects, the phases, the options, and every term's fields (its function by
-        its code object). Two problems of equal structure share one NLP
+        robot and dynamics objects, the phases, the spec without its speed, and every term's fields (its
+        function by its code object). Two problems of equal structure share one NLP
         (:meth:`~gaitopt.transcription.nlp.Transcribed.for_problem`)."""
         def term_key(term):
             return tuple((f.name, getattr(term, f.name).__code__ if f.name == "fn" else repr(getattr(term, f.name)))
                          for f in fields(term) if f.name != "doc")
 
-        return (self.name, id(self.biped), id(self.dyn), self.phases, repr(sorted(self.options.items())),
+        return (self.name, id(self.biped), id(self.dyn), self.phases, self.spec.structure(),
                 *(tuple(term_key(t) for t in reg) for reg in (self.path, self.events, self.costs)))
 
     def step_fraction(self, phase_index: int, s):
@@ -116,23 +145,12 @@ class GaitProblem:
         return (start + w[phase_index] * np.asarray(s, dtype=float)) / w.sum()
 
 
-def _check_speed(speed) -> float:
-    try:
-        v = float(speed)
-    except (TypeError, ValueError):
-        raise InputError(f"speed must be a number, got {speed!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise InputError(f"speed must be a finite number > 0 m/s, got {speed!r}")
-    return v
+PHASES_OF = {"A": (FLAT,), "B": (FLAT, TOE)}
 
 
-def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_roll_zero=False,
-                        max_step_width=None, impactless=False, toe_angle_range=None) -> GaitProblem:
-    """The common structure of gaits A and B: the paper's constraints on every phase, then the impact,
-    the rear foot's takeoff and periodicity. Options: swing ``clearance`` at mid-step (m), the trunk's
-    roll zero at the double support, an upper bound on the step width (m), ``impactless`` (the swing
-    foot lands at rest, so that no impulse occurs), and for a gait with a toe phase the final toe angle's
-    range ``toe_angle_range`` (deg, default the paper's (5, 45)).
+def problem_of(spec: GaitSpec, biped=None, dyn=None) -> GaitProblem:
+    """The problem of ``spec`` (:meth:`GaitSpec.problem`): the paper's constraints on every phase, then
+    the impact, the rear foot's takeoff and periodicity.
 
     The rear foot's takeoff is checked at its sole points still on the ground before the impact: all
     four corners after a flat phase, the two toe corners after a toe phase. An impactless landing
@@ -140,55 +158,46 @@ def single_support_step(name, biped, dyn, speed, phases, clearance=0.02, trunk_r
     landing), so ``rear_takeoff`` is then dropped: it would be an identity (0 >= 0) and make the active
     constraints linearly dependent; so would ``landing_approach`` (the corners' vertical velocity is
     then zero), which is dropped too."""
-    if not (math.isfinite(clearance) and clearance >= 0):
-        raise InputError(f"clearance must be >= 0 m, got {clearance!r}")
-    if max_step_width is not None and not (math.isfinite(max_step_width) and max_step_width > 0):
-        raise InputError(f"max step width must be > 0 m, got {max_step_width!r}")
-    phases = tuple(phases)
-    toe = any(p.toe_free for p in phases)
-    if toe_angle_range is None:
-        toe_angle_range = DEFAULT_TOE_ANGLE_RANGE if toe else None
-    elif not toe:
-        raise InputError(f"a final toe angle range applies only to a gait with a toe phase (gait {name})")
-    if toe_angle_range is not None:
-        lo, hi = _check_toe_range(toe_angle_range, biped)
-    prob = GaitProblem(name, biped, dyn, _check_speed(speed), phases,
-                       options={"clearance": clearance, "trunk_roll_zero": trunk_roll_zero,
-                                "max_step_width": max_step_width, "impactless": bool(impactless),
-                                "toe_angle_range": None if toe_angle_range is None else [lo, hi]})
+    biped, dyn = _model(biped, dyn)
+    phases = PHASES_OF[spec.gait]
+    if spec.toe_angle_range is not None:
+        _check_toe_range_on(spec.toe_angle_range, biped)
+    prob = GaitProblem(spec.gait, biped, dyn, spec.speed, phases, spec=spec)
     for term in (lib.torque_limits(biped), lib.joint_angle_limits(biped), lib.joint_velocity_limits(biped),
                  lib.flat_foot_contact(biped), lib.toe_line_contact(biped), lib.passive_toe(biped),
-                 lib.toe_angle_limits(biped), lib.swing_clearance(biped, clearance)):
+                 lib.toe_angle_limits(biped), lib.swing_clearance(biped, spec.clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
     for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped)):
         prob.events.add(term)
-    _add_landing(prob, impactless)
+    _add_landing(prob, spec.impactless)
     prob.events.add(lib.periodicity())
-    if toe_angle_range is not None:
+    if spec.toe_angle_range is not None:
+        lo, hi = spec.toe_angle_range
         prob.events.add(lib.final_toe_angle(math.radians(lo), math.radians(hi)))
-    if trunk_roll_zero:
+    if spec.trunk_roll_zero:
         prob.events.add(lib.trunk_roll_zero())
-    if max_step_width is not None:
-        prob.events.add(lib.step_width_max(max_step_width))
+    if spec.max_step_width is not None:
+        prob.events.add(lib.step_width_max(spec.max_step_width))
+    if spec.max_impulse_share is not None:
+        prob.events.add(lib.impulse_share_max(biped, spec.max_impulse_share))
     prob.costs.add(lib.torque_squared())
     return prob
 
 
-DEFAULT_TOE_ANGLE_RANGE = (5.0, 45.0)  #: deg, the paper's bounds on the final toe angle (Section IV-A)
+def single_support_step(name, biped, dyn, speed, phases=None, **options) -> GaitProblem:
+    """Gait ``name`` ("A" or "B") at ``speed`` with the options of :class:`GaitSpec` (``phases`` must be
+    the gait's own: kept for callers of the earlier signature)."""
+    if phases is not None and tuple(phases) != PHASES_OF.get(name, ()):
+        raise InputError(f"gait {name}: phases {tuple(p.name for p in phases)} are not the gait's")
+    return problem_of(GaitSpec(name, speed, **options), biped, dyn)
 
 
-def _check_toe_range(rng, biped) -> tuple[float, float]:
-    try:
-        lo, hi = (float(x) for x in rng)
-    except (TypeError, ValueError):
-        raise InputError(f"toe angle range must be two numbers (deg), got {rng!r}") from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi < 90.0):
-        raise InputError(f"toe angle range must satisfy 0 <= lo <= hi < 90 deg, got {rng!r}")
+def _check_toe_range_on(rng, biped) -> None:
+    lo, hi = rng
     top = math.degrees(float(biped.limits.upper[0]))
     if lo > top:
         raise InputError(f"toe angle range {lo:g}..{hi:g} deg lies above the toe joint's range (<= {top:.1f} deg)")
-    return lo, hi
 
 
 LANDING_WITH_IMPACT = ("impulse", "landing_approach", "rear_takeoff")
@@ -211,42 +220,38 @@ def _add_landing(prob: GaitProblem, impactless: bool) -> None:
 
 def with_impact(prob: GaitProblem) -> GaitProblem:
     """The same problem (user terms included) with a landing that may have an impact instead of an
-    impactless one: the impactless variant's warm start (:func:`gaitopt.solve.pipeline.solve_gait`)."""
-    from copy import copy
-
+    impactless one: the impactless variant's warm start (the default pipeline's ``FromGait``)."""
     out = copy(prob)
     out.events = Registry(dict(prob.events.items))
     for name in LANDING_AT_REST:
         if name in out.events:
             out.events.remove(name)
     _add_landing(out, impactless=False)
-    out.options = {**prob.options, "impactless": False}
+    out.spec = prob.spec.replace(impactless=False)
     return out
 
 
 def flat_foot_sibling(prob: GaitProblem) -> GaitProblem:
     """The same problem (options and user terms kept) with its flat-foot phase only: gait A for gait B,
-    whose optimum is gait B's warm start (:func:`gaitopt.solve.pipeline.solve_gait`). Terms that apply
-    to no remaining phase are dropped, the toe-angle event too, and the rear foot's takeoff is checked
-    at all four corners again."""
-    from copy import copy
-
+    whose optimum is gait B's warm start (the default pipeline's ``FromGait``). Terms that apply to no
+    remaining phase are dropped, the toe-angle event too, and the rear foot's takeoff is checked at all
+    four corners again."""
     out = copy(prob)
-    out.name = "A" if prob.name == "B" else f"{prob.name}-flat"
+    out.name = "A"
     out.phases = tuple(p for p in prob.phases if not p.toe_free)
     out.path = Registry({k: t for k, t in prob.path.items.items() if any(t.applies(p.name) for p in out.phases)})
     out.costs = Registry(dict(prob.costs.items))
     out.events = Registry({k: t for k, t in prob.events.items.items()
                            if k not in ("final_toe_angle",) + LANDING_WITH_IMPACT + LANDING_AT_REST})
-    _add_landing(out, bool(prob.options.get("impactless")))
-    out.options = {**prob.options, "toe_angle_range": None}
+    _add_landing(out, prob.spec.impactless)
+    out.spec = prob.spec.replace(gait="A", toe_angle_range=None)
     return out
 
 
 def gait_a(speed: float = 1.0, biped=None, dyn=None, **options) -> GaitProblem:
-    """Gait A (Section II-A1): flat-foot single support ended by a passive impact."""
-    biped, dyn = _model(biped, dyn)
-    return single_support_step("A", biped, dyn, speed, (FLAT,), **options)
+    """Gait A (Section II-A1): flat-foot single support ended by a passive impact; ``options`` are
+    :class:`GaitSpec`'s."""
+    return problem_of(GaitSpec("A", speed, **options), biped, dyn)
 
 
 def gait_b(speed: float = 1.0, biped=None, dyn=None, **options) -> GaitProblem:
@@ -254,8 +259,7 @@ def gait_b(speed: float = 1.0, biped=None, dyn=None, **options) -> GaitProblem:
     subphase of free duration T_r in which the stance foot rotates about its toe (q0 free, Gamma_0 = 0,
     eq. (6); ZMP on the toe line, eq. (11)), ended by the impact of the swing foot landing flat while the
     rear foot is on its toe. v = d / (T_f + T_r); the final toe angle within ``toe_angle_range`` deg."""
-    biped, dyn = _model(biped, dyn)
-    return single_support_step("B", biped, dyn, speed, (FLAT, TOE), **options)
+    return problem_of(GaitSpec("B", speed, **options), biped, dyn)
 
 
 def _model(biped, dyn):

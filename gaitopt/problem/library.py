@@ -123,7 +123,7 @@ def swing_clearance(biped, height: float) -> PathConstraint:
         return ca.vertcat(*[c.position(f)[2] - floor for f in SWING_CORNERS])
 
     return PathConstraint("swing_clearance", fn, 0.0, np.inf, 0.01, doc=f"swing foot clearance {height} m",
-                          interior=True, check="swing_clearance")
+                          interior=True, check="swing_clearance", params={"height": float(height)})
 
 
 # ----------------------------------------------------------------------------- events ----------------
@@ -188,13 +188,25 @@ def impulse_validity(biped) -> EventConstraint:
     return EventConstraint("impulse", fn, 0.0, np.inf, np.array([1.0, 1.0]), doc="I_z >= 0, friction cone", check="impulse")
 
 
-def rear_foot_takeoff(frames=STANCE_CORNERS) -> EventConstraint:
+#: the rear foot's takeoff in elastic mode: its violation costs this much (J_REF per 0.01 m/s) in the NLP
+#: instead of being forbidden. An exact penalty (same optimum) while the weight exceeds the row's
+#: multiplier: 0.44 at the calibrated gait A's optimum at 1 m/s (README, "What drives the calibrated
+#: optimum"). Why: as a hard constraint it made the cold solves crawl -- its multipliers grew to 1e11
+#: while the iterates were still infeasible, with mu stuck at 0.1, Hessian regularisation in 80-90 % of
+#: the iterations and the primal steps cut short (gait A at 1 m/s, N = 8: 365 iterations, 165 s; elastic,
+#: with mu_init 0.01: 140 iterations, 8 s, the same optimum J 2458.01). The verification checks it exactly.
+REAR_TAKEOFF_ELASTIC = 1.0
+
+
+def rear_foot_takeoff(frames=STANCE_CORNERS, elastic: float | None = REAR_TAKEOFF_ELASTIC) -> EventConstraint:
     """The rear (old stance) foot leaves the ground after the impact: vertical post-impact velocity of
     its sole points on the ground (``frames``: the four corners after a flat phase, the toe corners
-    after a toe phase) >= 0 (m/s)."""
+    after a toe phase) >= 0 (m/s). ``elastic``: see REAR_TAKEOFF_ELASTIC (None: a hard constraint)."""
+    frames = tuple(frames)
     return EventConstraint("rear_takeoff",
                            lambda e: ca.vertcat(*[e.post_impact_velocity(f)[2] for f in frames]),
-                           0.0, np.inf, 0.01, doc="rear foot does not push into the ground", check="rear_takeoff")
+                           0.0, np.inf, 0.01, doc="rear foot does not push into the ground", check="rear_takeoff",
+                           params={"frames": frames}, elastic=elastic)
 
 
 def landing_at_rest() -> EventConstraint:
@@ -237,6 +249,16 @@ def step_width_max(width: float) -> EventConstraint:
     the paper; without it the reconstructed robot spreads its legs (see the README)."""
     return EventConstraint("step_width", lambda e: e.position("sw_toe")[1], -np.inf, width, 0.01,
                            doc=f"step width <= {width} m", check="step_width")
+
+
+def impulse_share_max(biped, share: float) -> EventConstraint:
+    """Optional: the landing's vertical impulse I_z <= share m g T (N.s). The paper's mean vertical ground
+    force, 400.5 N "coherent with the weight" m g = 399.8 N (Section V-A), leaves the impact almost no
+    share of the weight's momentum over a step."""
+    mg = _mg(biped)
+    return EventConstraint("impulse_share", lambda e: e.impulse[2] - share * mg * e.T, -np.inf, 0.0, 1.0,
+                           doc=f"vertical impulse <= {share:g} m g T", check="impulse_share",
+                           params={"share": float(share)})
 
 
 # ----------------------------------------------------------------------------- costs -----------------

@@ -13,22 +13,25 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import casadi as ca
 import numpy as np
+
+if TYPE_CHECKING:
+    from gaitopt.dynamics.symbolic import BipedDynamics
 
 
 @dataclass
 class NodeContext:
     """Symbols of one collocation point of a phase.
 
-    q, v, a: chain coordinates, velocities, accelerations (15,), rad, rad/s, rad/s^2.
+    q, v, a: chain coordinates, velocities, accelerations (nq,), rad, rad/s, rad/s^2.
     s: normalised time in the phase [0, 1]; sigma: normalised time in the whole step [0, 1].
-    tau (15,), wrench (6,): inverse dynamics (N.m; N and N.m about the stance toe, world axes).
+    tau (nq,), wrench (6,): inverse dynamics (N.m; N and N.m about the stance toe, world axes).
     """
 
-    dyn: object  # gaitopt.dynamics.symbolic.BipedDynamics
+    dyn: "BipedDynamics"
     q: ca.SX
     v: ca.SX
     a: ca.SX
@@ -66,12 +69,12 @@ class NodeContext:
 class EventContext:
     """Symbols of the step's end, the impact and the next step's start.
 
-    q_end, v_end: chain state just before the impact (15,); V_plus (20,): floating-base velocity just
-    after it; impulse (6,) on the landing foot (N.s, N.m.s, world axes, about its toe); q_start,
-    v_start: the step's initial chain state (15,); T: step duration (s); speed: imposed speed (m/s).
+    q_end, v_end: chain state just before the impact (nq,); V_plus (nq + 5,): floating-base velocity
+    just after it; impulse (6,) on the landing foot (N.s, N.m.s, world axes, about its toe); q_start,
+    v_start: the step's initial chain state (nq,); T: step duration (s); speed: imposed speed (m/s).
     """
 
-    dyn: object
+    dyn: "BipedDynamics"
     q_end: ca.MX
     v_end: ca.MX
     V_plus: ca.MX
@@ -93,7 +96,7 @@ class EventContext:
 
     @property
     def v_plus_chain(self):
-        """Post-impact joint rates relative to the landing foot, as a chain velocity (15,), toe part 0."""
+        """Post-impact joint rates relative to the landing foot, as a chain velocity (nq,), toe part 0."""
         return ca.vertcat(0, self.V_plus[6:])
 
 
@@ -126,6 +129,8 @@ class PathConstraint:
     #: the verification's independent (Pinocchio) check of this term, by key in
     #: :mod:`gaitopt.verify.path`; None: the verification evaluates ``fn`` itself (user terms)
     check: str | None = None
+    #: the term's own parameters, which its check reads too (e.g. the clearance's ``height``, m)
+    params: dict = field(default_factory=dict)
 
     def applies(self, phase: str) -> bool:
         return self.phases is None or phase in self.phases
@@ -143,6 +148,12 @@ class EventConstraint:
     doc: str = ""
     #: the verification's independent check, by key in :mod:`gaitopt.verify.events`; None: ``fn``
     check: str | None = None
+    #: the term's own parameters, which its check reads too
+    params: dict = field(default_factory=dict)
+    #: elastic mode: the NLP penalises a violation by this weight (J_REF per unit of the scaled row)
+    #: instead of forbidding it -- an exact penalty when the weight exceeds the row's multiplier, so the
+    #: optimum is the same; None: a hard constraint. The verification checks the term exactly.
+    elastic: float | None = None
 
 
 @dataclass

@@ -23,8 +23,31 @@ from gaitopt.errors import InputError
 from gaitopt.robot.params import RobotParams, load_params
 from gaitopt.robot.urdf import AXIS_SIGN, JOINT_NAMES, generate_urdf, joint_limits
 
-NQ = 15  #: chain coordinates (toe + 14 motorised)
-NA = 14  #: motorised joints
+NQ = 15  #: the Hydroid's chain coordinates (toe + 14 motorised); other modules use :class:`Dims`
+NA = 14  #: the Hydroid's motorised joints
+
+
+@dataclass(frozen=True)
+class Dims:
+    """Sizes that follow from a biped's chain: ``nq`` chain coordinates (the passive toe q0 first, then
+    the ``na = nq - 1`` motorised joints), ``nv_float = nq + 5`` floating-base velocity components (a
+    6-D base twist and the motorised joints; the toe joint is locked in the floating model), and the
+    per-point state z = (q, v, a) of ``nz = 3 nq`` values. The Hydroid: nq = 15, na = 14, nv_float = 20.
+    Every module outside :mod:`gaitopt.robot` takes its sizes from here, never from a literal."""
+
+    nq: int
+
+    @property
+    def na(self) -> int:
+        return self.nq - 1
+
+    @property
+    def nv_float(self) -> int:
+        return self.nq + 5
+
+    @property
+    def nz(self) -> int:
+        return 3 * self.nq
 
 
 @dataclass(frozen=True)
@@ -58,6 +81,30 @@ class Biped:
     # --- names and sizes ---------------------------------------------------------------------------
     joint_names = JOINT_NAMES
     actuated_names = JOINT_NAMES[1:]
+
+    @property
+    def dims(self) -> Dims:
+        """The chain's sizes (:class:`Dims`)."""
+        return Dims(len(self.joint_names))
+
+    def joint_index(self, leg: str, role: str) -> int:
+        """Index in q of the joint ``role`` (e.g. "knee", "hip_pitch", "ankle_pitch") of ``leg`` ("st" the
+        stance leg, "sw" the swing leg); InputError if the robot has no such joint."""
+        name = f"{leg}_{role}"
+        if name not in self.joint_names:
+            raise InputError(f"robot {self.params.name} has no joint {name!r}")
+        return self.joint_names.index(name)
+
+    @property
+    def leg_length(self) -> float:
+        """Hip to ankle with the knee straight (m): shank + thigh."""
+        seg = self.params.segments
+        return float(seg["shank_length"].value + seg["thigh_length"].value)
+
+    @property
+    def ankle_height(self) -> float:
+        """Ankle joint above the sole (m)."""
+        return float(self.params.foot["ankle_height"].value)
 
     @cached_property
     def mass(self) -> float:
@@ -114,9 +161,10 @@ class Biped:
         ``q'_k = s_k q_{15-k}`` with s = -1 for pitch (y) joints and +1 for roll and yaw joints.
         E is an involution (E E = I). Proven geometrically in tests/test_robot_relabel.py.
         """
-        E = np.zeros((NA, NA))
-        for k in range(NA):
-            E[k, NA - 1 - k] = AXIS_SIGN[self.axis(self.actuated_names[k])]
+        na = self.dims.na
+        E = np.zeros((na, na))
+        for k in range(na):
+            E[k, na - 1 - k] = AXIS_SIGN[self.axis(self.actuated_names[k])]
         return E
 
     def relabel(self, q: np.ndarray, v: np.ndarray | None = None):
@@ -142,7 +190,7 @@ class Biped:
         return np.concatenate([[0.0, 0.0, 0.0, 0.0, float(v[0]), 0.0], v[1:]])
 
     def neutral(self) -> np.ndarray:
-        return np.zeros(NQ)
+        return np.zeros(self.dims.nq)
 
     def random_q(self, rng: np.random.Generator) -> np.ndarray:
         """A configuration drawn uniformly within the joint limits."""
@@ -200,4 +248,4 @@ def default_params_path() -> Path:
     return Path(env) if env else problems_dir() / "hydroid" / "hydroid.toml"
 
 
-__all__ = ["Biped", "Limits", "load_biped", "check_urdf_current", "urdf_path_for", "generate_urdf", "NQ", "NA", "default_params_path"]
+__all__ = ["Biped", "Dims", "Limits", "load_biped", "check_urdf_current", "urdf_path_for", "generate_urdf", "NQ", "NA", "default_params_path"]

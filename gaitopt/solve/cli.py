@@ -9,21 +9,22 @@ SIGTERM (nothing written).
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
+from gaitopt.transcription.mesh import MAX_INTERVALS
 
-#: largest --nodes: 10x the default mesh. Building the dt NLP of gait A took 3.5 s and 250 MB of
-#: memory at N = 20, 5.2 s and 330 MB at N = 200 (about 0.4 MB per interval: 100,000 would need tens
-#: of GB); and N = 40 already changes the cost by only 1.4 % from N = 20 (README, mesh convergence).
-MAX_NODES = 200
+#: largest --nodes (the mesh's limit, :data:`gaitopt.transcription.mesh.MAX_INTERVALS`): building the dt
+#: NLP of gait A took 3.5 s and 250 MB at N = 20, 5.2 s and 330 MB at N = 200 (about 0.4 MB per
+#: interval: 100,000 would need tens of GB)
+MAX_NODES = MAX_INTERVALS
+MAX_REFINE = 3  #: largest --refine
 
 
-def default_out(gait: str, speed: float, method: str) -> Path:
+def default_out(label: str, speed: float, method: str) -> Path:
     from gaitopt.provenance import repo_root
 
     suffix = "" if method == "dt" else f"_{method}"
-    return repo_root() / "results" / f"gait_{gait}_{speed:.2f}{suffix}.json"
+    return repo_root() / "results" / f"gait_{label}_{speed:.2f}{suffix}.json"
 
 
 def add_parser(subparsers) -> None:
@@ -33,103 +34,120 @@ def add_parser(subparsers) -> None:
     p.add_argument("--gait", default="A", help="gait: A (flat foot, impact) or B (flat foot, then toe rotation, impact)")
     p.add_argument("--impactless", action="store_true",
                    help="the swing foot lands at rest: no impulse (the paper's impactless variant)")
-    p.add_argument("--toe-angle-range", type=str, default="5:45", metavar="LO:HI",
+    p.add_argument("--toe-angle-range", type=str, default=None, metavar="LO:HI",
                    help="gait B: bounds of the final toe angle, deg (default 5:45, the paper's)")
     p.add_argument("--robot", type=str, default=None, metavar="PATH",
-                   help="robot parameter file (default problems/hydroid/hydroid.toml)")
-    p.add_argument("--speed", type=str, required=True, help="average walking speed, m/s (> 0)")
+                   help="robot parameter file (default $GAITOPT_ROBOT, else problems/hydroid/hydroid.toml)")
+    p.add_argument("--speed", type=str, required=True, help="average walking speed, m/s (> 0, at most 5)")
     p.add_argument("--method", default="dt", help="dt (Hermite-Simpson, default) or spline (the paper's)")
     p.add_argument("--nodes", type=str, default="20",
-                   help=f"mesh intervals (dt) or grid intervals (spline), 4 to {MAX_NODES} (default 20)")
+                   help=f"mesh intervals per phase (dt) or grid intervals (spline), 4 to {MAX_NODES} (default 20)")
     p.add_argument("--starts", type=str, default="2",
                    help="dt starts of the flat-foot stage: 2 (default) from the paper's splines and from the first "
                         "guess, the better verified optimum kept (gait B starts from it); 1: the splines only")
     p.add_argument("--refine", type=str, default="1",
-                   help="mesh doublings if Ipopt converged but the fine-grid verification failed (default 1)")
+                   help="refinements of the mesh where the fine-grid verification fails, if Ipopt converged "
+                        f"(0 to {MAX_REFINE}, default 1)")
     p.add_argument("--grade", type=str, default="0",
                    help="grade the dt mesh at each phase's ends: intervals 2^-G, ..., 1/2 of the others "
                         "(default 0: uniform)")
-    p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
+    p.add_argument("--clearance", type=str, default="0.02", help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true",
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
-    p.add_argument("--max-step-width", type=float, default=None, metavar="W",
+    p.add_argument("--max-step-width", type=str, default=None, metavar="W",
                    help="bound the step width (lateral distance between the toes at landing), m")
     p.add_argument("--guess", type=str, default=None, metavar="RESULT",
-                   help="warm-start from this result file (any speed, mesh or robot) of the same gait, or of gait "
-                        "A for gait B (retimed with the heel rising, as from gait A's own solve): dt stages from "
-                        "it, no splines and no first guess")
+                   help="warm-start from this result file (any speed or mesh, the same robot's joints) of the same "
+                        "gait, or of gait A for gait B (retimed with the heel rising): dt from it, no splines and "
+                        "no first guess")
     p.add_argument("--out", type=str, default=None, help="result file (default results/gait_<G>_<v>.json)")
     p.add_argument("--compile", action="store_true",
                    help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
     p.add_argument("--verbose", action="store_true", help="print Ipopt's iterations")
+    p.add_argument("--quiet", action="store_true", help="print no progress, only the result's summary")
     p.set_defaults(handler=run)
 
 
-def parse_inputs(args):
-    """Validate the command line before any work; raise InputError with a one-line message."""
+def parse_spec(args):
+    """The :class:`~gaitopt.problem.spec.GaitSpec` of the command line (every option parsed, also one
+    that does not apply, so that a wrong one is refused); InputError with a one-line message."""
     from gaitopt.errors import InputError
-    from gaitopt.problem.gait import GAITS
-    from gaitopt.solve.pipeline import METHODS
+    from gaitopt.problem.spec import GAIT_NAMES, GaitSpec, check_speed, check_toe_range
 
     gait = str(args.gait).upper()
-    if gait not in GAITS:
-        raise InputError(f"unknown gait {args.gait!r} (available: {', '.join(GAITS)})")
+    if gait not in GAIT_NAMES:
+        raise InputError(f"unknown gait {args.gait!r} (available: {', '.join(GAIT_NAMES)})")
     try:
-        speed = float(args.speed)
-    except ValueError:
-        raise InputError(f"--speed must be a number, got {args.speed!r}") from None
-    if not math.isfinite(speed) or speed <= 0:
-        raise InputError(f"--speed must be a finite number > 0 m/s, got {args.speed!r}")
+        speed = check_speed(args.speed)
+    except InputError as e:
+        raise InputError(f"--speed: {e}") from None
+    toe = None
+    if args.toe_angle_range is not None:
+        toe = parse_toe_range(args.toe_angle_range)
+        if gait != "B":
+            raise InputError(f"--toe-angle-range applies only to gait B, not gait {gait}")
+        check_toe_range(toe)
+    opts = dict(clearance=_float(args.clearance, "--clearance"), trunk_roll_zero=args.trunk_roll_zero,
+                impactless=args.impactless, toe_angle_range=toe,
+                max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"))
     try:
-        nodes = int(args.nodes)
-    except ValueError:
-        raise InputError(f"--nodes must be an integer, got {args.nodes!r}") from None
-    if not 4 <= nodes <= MAX_NODES:
-        raise InputError(f"--nodes must be between 4 and {MAX_NODES}, got {nodes}")
-    if args.method not in METHODS:
-        raise InputError(f"unknown method {args.method!r} (expected one of {', '.join(METHODS)})")
-    if not math.isfinite(args.clearance) or args.clearance < 0:
-        raise InputError(f"--clearance must be >= 0 m, got {args.clearance!r}")
-    w = args.max_step_width
-    if w is not None and (not math.isfinite(w) or w <= 0):
-        raise InputError(f"--max-step-width must be > 0 m, got {w!r}")
-    return gait, speed, nodes
+        return GaitSpec(gait, speed, **opts)
+    except InputError as e:
+        raise InputError(f"{e} (check the options)") from None
+
+
+def _float(text, name: str) -> float:
+    import math
+
+    from gaitopt.errors import InputError
+
+    try:
+        v = float(text)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise InputError(f"{name} must be finite, got {text!r}")
+    return v
 
 
 def parse_toe_range(text: str) -> tuple[float, float]:
     """``"LO:HI"`` in degrees -> (lo, hi); InputError unless 0 <= lo <= hi < 90."""
     from gaitopt.errors import InputError
+    from gaitopt.problem.spec import check_toe_range
 
     try:
         lo, hi = (float(x) for x in str(text).split(":"))
     except ValueError:
         raise InputError(f"--toe-angle-range must be LO:HI in degrees, got {text!r}") from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi < 90.0):
-        raise InputError(f"--toe-angle-range must satisfy 0 <= LO <= HI < 90 deg, got {text!r}")
-    return lo, hi
+    try:
+        return check_toe_range((lo, hi))
+    except InputError:
+        raise InputError(f"--toe-angle-range must satisfy 0 <= LO <= HI < 90 deg, got {text!r}") from None
 
 
-def build_problem(args, gait: str, speed: float):
-    """The gait problem of the command line (robot, options)."""
-    from gaitopt.problem.gait import GAITS
-    from gaitopt.robot.model import default_params_path, load_biped
+def parse_schedule(args):
+    """The :class:`~gaitopt.solve.pipeline.Schedule` of the command line."""
+    from gaitopt.errors import InputError, int_option
+    from gaitopt.solve.pipeline import Schedule
+    from gaitopt.transcription.mesh import MAX_GRADE
+    from gaitopt.transcription.methods import METHOD_NAMES
 
-    biped = load_biped(args.robot if args.robot else default_params_path())
-    options = dict(clearance=args.clearance, trunk_roll_zero=args.trunk_roll_zero,
-                   max_step_width=args.max_step_width, impactless=args.impactless)
-    if gait == "B":
-        options["toe_angle_range"] = parse_toe_range(args.toe_angle_range)
-    return GAITS[gait](speed, biped=biped, **options)
+    if args.method not in METHOD_NAMES:
+        raise InputError(f"unknown method {args.method!r} (expected one of {', '.join(METHOD_NAMES)})")
+    return Schedule(args.method, int_option(args.nodes, "--nodes", 4, MAX_NODES),
+                    int_option(args.starts, "--starts", 1, 2), int_option(args.refine, "--refine", 0, MAX_REFINE),
+                    int_option(args.grade, "--grade", 0, MAX_GRADE))
 
 
 def load_guess(path: str, problem):
-    """The warm start of ``--guess``: a result file whose phases are the problem's, or a flat-foot result
-    for a gait with a toe phase (InputError if neither)."""
+    """The warm start of ``--guess``: a result file of this robot whose phases are the problem's, or a
+    flat-foot result for a gait with a toe phase (InputError if neither)."""
     from gaitopt.errors import InputError
+    from gaitopt.result import ResultFile
     from gaitopt.solve.pipeline import is_flat_foot_guess_of_toe_gait
-    from gaitopt.solve.warm import load_result
 
-    guess = load_result(path)
+    rf = ResultFile.load(path, biped=problem.biped)
+    guess = rf.warm_start(problem.dyn)
     phases, want = list(guess.trajectory.durations), [ph.name for ph in problem.phases]
     if phases != want and not is_flat_foot_guess_of_toe_gait(problem, guess):
         raise InputError(f"--guess {path}: its phases {phases} are neither gait {problem.name}'s {want} nor its "
@@ -137,50 +155,35 @@ def load_guess(path: str, problem):
     return guess
 
 
-def print_stage(stage) -> None:
-    """One line as each NLP stage finishes (a solve otherwise prints nothing for tens of seconds)."""
-    r = stage.result
-    print(f"  stage {stage.gait} {stage.method} (N = {stage.nodes}, {'warm' if stage.warm else 'cold'}): {r.status}, "
-          f"{r.iterations} iterations, {r.wall_time:.1f} s (build {stage.build_time:.1f} s), cost {r.cost:.1f}",
-          flush=True)
-
-
 def run(args: argparse.Namespace) -> int:
-    from gaitopt import interrupt
     from gaitopt.errors import SolveError
-    from gaitopt.io import atomic_write_json, prove_writable
+    from gaitopt.io import prove_writable
+    from gaitopt.result import ResultFile
+    from gaitopt.result.summary import summary
+    from gaitopt.robot.model import default_params_path, load_biped
     from gaitopt.solve.pipeline import solve_gait
-    from gaitopt.solve.result import outcome_to_dict, summary
+    from gaitopt.solve.progress import ProgressPrinter
+    from gaitopt.solve.stage import SolveContext
 
-    gait, speed, nodes = parse_inputs(args)
-    from gaitopt.errors import int_option
-    from gaitopt.transcription.hermite_simpson import MAX_GRADE
-
-    starts, refine = int_option(args.starts, "--starts", 1, 2), int_option(args.refine, "--refine", 0, 3)
-    grade = int_option(args.grade, "--grade", 0, MAX_GRADE)
-    if gait == "B":
-        parse_toe_range(args.toe_angle_range)
-    label = f"{gait}-impactless" if args.impactless else gait
+    spec, schedule = parse_spec(args), parse_schedule(args)
     # an explicit --out "" is bad input, not the default; the file is created (and removed) to prove it
-    out = prove_writable(args.out if args.out is not None else default_out(label, speed, args.method))
+    out = prove_writable(args.out if args.out is not None else default_out(spec.label, spec.speed, schedule.method))
     if args.compile:
         from gaitopt.transcription.compiled import check_cache_dir
 
         check_cache_dir()
-    problem = build_problem(args, gait, speed)
+    problem = spec.problem(load_biped(args.robot if args.robot else default_params_path()))
     guess = load_guess(args.guess, problem) if args.guess is not None else None
-    opts = {"ipopt.print_level": 5} if args.verbose else None
-    # CasADi swallows an interrupt during Ipopt's iterations: re-raise it after each stage (and here)
-    outcome = solve_gait(problem, method=args.method, nodes=nodes, ipopt_options=opts, compile=args.compile,
-                         progress=lambda stage: (print_stage(stage), interrupt.check()), refine=refine,
-                         starts=starts, grade=grade, guess=guess)
-    interrupt.check()
-    result = outcome_to_dict(outcome)
+    printer = ProgressPrinter(quiet=args.quiet)
+    ctx = SolveContext(ipopt_options={"ipopt.print_level": 5} if args.verbose else {}, compile=args.compile,
+                       progress=printer.stage_done, live=None if args.verbose else printer.live)
+    outcome = solve_gait(problem, schedule, guess=guess, context=ctx)
+    result = ResultFile.from_outcome(outcome)
     print(summary(result))
-    if result["status"] != "optimal":
-        why = ", ".join(result["failed"]) or result["solver"]["return_status"]
-        raise SolveError(f"gait {gait} at {speed} m/s: {result['status']} ({why}); no result written",
-                         problem=problem, report=result)
-    atomic_write_json(out, result)
+    if outcome.status.value != "optimal":
+        why = ", ".join(result.failed) or result.solver["return_status"]
+        raise SolveError(f"gait {spec.label} at {spec.speed} m/s: {outcome.status.value} ({why}); no result written",
+                         problem=problem, report=result.to_dict())
+    result.save(out)
     print(f"wrote {out}")
     return 0

@@ -5,9 +5,9 @@ sweep's neighbouring speed needs no rebuild: the cache hands back the NLP built 
 same structure (:meth:`~gaitopt.problem.gait.GaitProblem.structure`: gait, robot, options, terms),
 method, mesh, solver options and compilation, with p set to the new speed.
 
-    cache = NLPCache()
-    a = solve_gait(gait_a(1.0, biped=b, dyn=d), cache=cache)
-    a2 = solve_gait(gait_a(1.1, biped=b, dyn=d), guess=a, cache=cache)  # no build: a2.final.reused
+    ctx = SolveContext(cache=NLPCache())
+    a = solve_gait(gait_a(1.0, biped=b, dyn=d), context=ctx)
+    a2 = solve_gait(gait_a(1.1, biped=b, dyn=d), guess=a, context=ctx)  # no build: a2.final.reused
 
 One cache per process (the NLPs hold CasADi Functions, which are not shared across processes); the
 sweep's workers each keep one.
@@ -30,8 +30,8 @@ class NLPCache:
 
     @staticmethod
     def key(problem, method, ipopt_options: dict, compile: bool) -> tuple:
-        return (problem.structure(), type(method).__name__, getattr(method, "N", getattr(method, "M", None)),
-                getattr(method, "grade", 0), getattr(method, "toe", None), repr(sorted((ipopt_options or {}).items())),
+        """The problem's structure, the method's exact spec (mesh included), the options, compilation."""
+        return (problem.structure(), method.exact_spec(problem), repr(sorted((ipopt_options or {}).items())),
                 bool(compile))
 
     def get(self, problem, method, ipopt_options: dict | None = None, compile: bool = False) -> tuple[Transcribed, bool]:

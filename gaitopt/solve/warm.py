@@ -1,62 +1,61 @@
-"""Warm starts: an earlier optimum (a solve :class:`~gaitopt.solve.pipeline.Outcome` or a saved result
-file) as the starting point of another solve, possibly at another speed, mesh or gait.
+"""Warm starts: an earlier optimum as the starting point of another solve, possibly at another speed,
+mesh or gait.
 
-    from gaitopt.solve.warm import load_result
-    guess = load_result("results/gait_A_1.00.json")            # or from_outcome(outcome)
-    outcome = solve_gait(gait_a(1.1), nodes=20, guess=guess)     # one dt stage from it, no spline stage
+A :class:`WarmStart` is what a pipeline step reads from its predecessor, an
+:class:`~gaitopt.solve.outcome.Outcome` being the other kind:
 
-A :class:`WarmStart` has what :func:`~gaitopt.solve.pipeline.solve_gait` reads from a guess:
+* ``trajectory``: a :class:`~gaitopt.transcription.base.Trajectory` that can be sampled at any time;
+* ``values``: the NLP blocks every transcription shares (:func:`~gaitopt.transcription.nlp.carry_over`):
+  the impact's V+ (nq + 5, 1: m/s, rad/s) and impulse (6, 1: N.s, N.m.s), the cost integrals;
+* ``stages``: the history that produced it (empty for a result file).
 
-* ``trajectory``: a :class:`~gaitopt.transcription.base.Trajectory` whose sampler interpolates the
-  stored fine-grid samples t_i, q_i, v_i, a_i (s, rad, rad/s, rad/s^2) -- on [t_i, t_i+1] with
-  h = t_i+1 - t_i and tau = (t - t_i) / h, q is the cubic Hermite interpolant of (q_i, v_i, q_i+1,
-  v_i+1), v that of (v_i, a_i, v_i+1, a_i+1), a linear; so q, v, a are continuous, and exact for the
-  cubic pieces of a dt optimum sampled at its own knots;
-* ``values``: ``impact.V_plus`` (20, 1: the post-impact floating-base velocity, m/s and rad/s) and
-  ``impact.impulse`` (6, 1: N.s, N.m.s) recomputed with the impact map (12) from the stored pre-impact
-  state (q(T), v-), which the result file keeps (``trajectory.q[-1]``, ``impact.v_minus``).
+From a result file (:meth:`gaitopt.result.file.ResultFile.warm_start`) the sampler interpolates the
+stored fine-grid samples t_i, q_i, v_i, a_i (s, rad, rad/s, rad/s^2) -- on [t_i, t_i+1] with
+h = t_i+1 - t_i and tau = (t - t_i) / h, q is the cubic Hermite interpolant of (q_i, v_i, q_i+1, v_i+1),
+v that of (v_i, a_i, v_i+1, a_i+1), a linear; so q, v, a are continuous, and exact for the cubic pieces
+of a dt optimum sampled at its own knots -- and V+ and the impulse are recomputed by the impact map (12)
+from the stored pre-impact state (q(T), v-). The duals are not stored: a warm start is primal only.
 
-The duals are not in a result file: a warm start is primal only (see ``lam_g`` in the sweep notes).
-:func:`retimed` relabels the phases of a guess (same motion in time, other phase durations), so that
-a gait with a toe phase can start from a flat-foot optimum and back.
+:func:`retimed` relabels the phases of a guess (the same motion in time, other phase durations), so
+that a gait with a toe phase can start from a flat-foot optimum and back.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from gaitopt.errors import InputError
 from gaitopt.transcription.base import Trajectory
-
-NQ = 15
+from gaitopt.transcription.blocks import IMPULSE, V_PLUS, carry_over
 
 
 @dataclass
 class WarmStart:
-    """An earlier optimum to start from (see the module docstring); ``gait``, ``speed`` (m/s),
-    ``cost`` (N^2.m.s) and ``source`` (file path or "outcome") say where it came from."""
+    """An earlier optimum to start from (see the module docstring). ``label``, ``speed`` (m/s),
+    ``cost`` (N^2.m.s) and ``source`` (a file path, or "outcome") say where it came from."""
 
     trajectory: Trajectory
     values: dict
-    gait: str = ""
+    stages: list = field(default_factory=list)
+    label: str = ""
     speed: float = math.nan
     cost: float = math.nan
     source: str = ""
-    impactless: bool = False
-    info: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def phases(self) -> tuple[str, ...]:
+        return tuple(self.trajectory.durations)
 
 
 def hermite_sampler(t, q, v, a):
-    """Sampler (times (n,) -> q, v, a, each (n, 15)) interpolating samples at increasing times ``t``
+    """Sampler (times (n,) -> q, v, a, each (n, nq)) interpolating samples at increasing times ``t``
     (m,), duplicates allowed (a phase junction stored twice: the later sample is used from that time
     on); outside [t_0, t_m-1] the end samples' interpolants are extrapolated no further than the ends."""
     t = np.asarray(t, dtype=float).ravel()
-    q, v, a = (np.asarray(x, dtype=float).reshape(len(t), NQ) for x in (q, v, a))
+    q, v, a = (np.asarray(x, dtype=float).reshape(len(t), -1) for x in (q, v, a))
     keep = np.concatenate([np.diff(t) > 1e-12, [True]])  # of equal times keep the last
     t, q, v, a = t[keep], q[keep], v[keep], a[keep]
     if len(t) < 2:
@@ -77,90 +76,33 @@ def hermite_sampler(t, q, v, a):
     return sampler
 
 
-def read_result(source) -> tuple[dict, str]:
-    if isinstance(source, dict):
-        return source, "dict"
-    p = Path(source)
-    if not p.is_file():
-        raise InputError(f"warm-start file not found: {p}")
-    try:
-        return json.loads(p.read_text(encoding="utf-8")), str(p)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot read warm-start file {p}: {exc}") from None
-
-
 def impact_values(dyn, q_end, v_minus) -> dict:
-    """``impact.V_plus`` (20, 1) and ``impact.impulse`` (6, 1) of the impact map at (q(T), v-)."""
+    """V+ (nq + 5, 1) and the impulse (6, 1) of the impact map at (q(T), v-), as NLP blocks."""
     Vp, imp = dyn.impact(np.asarray(q_end, dtype=float), np.asarray(v_minus, dtype=float))
-    return {"impact.V_plus": np.array(Vp, dtype=float).reshape(-1, 1),
-            "impact.impulse": np.array(imp, dtype=float).reshape(-1, 1)}
-
-
-def load_result(source, dyn=None) -> WarmStart:
-    """A :class:`WarmStart` from a result file written by ``gaitopt solve`` / ``gaitopt sweep`` (a path,
-    or its parsed dict). ``dyn``: the :class:`~gaitopt.dynamics.symbolic.BipedDynamics` for the impact
-    map (default: built from the result's own ``model.params``). A file without a trajectory (e.g. an
-    infeasible point's) raises InputError."""
-    d, where = read_result(source)
-    try:
-        tr = d["trajectory"]
-        t = np.asarray(tr["t"], dtype=float)
-        q, v, a = (np.asarray(tr[k], dtype=float) for k in ("q", "v", "a"))
-        phases = list(tr["phase"])
-        v_minus = np.asarray(d["impact"]["v_minus"], dtype=float)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"{where} is not a gaitopt result with a trajectory ({exc})") from None
-    if q.shape != (len(t), NQ) or v.shape != q.shape or a.shape != q.shape or len(phases) != len(t):
-        raise InputError(f"{where}: trajectory arrays do not match (t {t.shape}, q {q.shape})")
-    durations = {}
-    for name in dict.fromkeys(phases):  # phases in order of appearance
-        ts = t[[i for i, p in enumerate(phases) if p == name]]
-        durations[name] = float(ts[-1] - ts[0])
-    if dyn is None:
-        dyn = _dynamics_of(d, where)
-    traj = Trajectory(durations, hermite_sampler(t, q, v, a), np.unique(t))
-    return WarmStart(traj, impact_values(dyn, q[-1], v_minus), str(d.get("gait", "")),
-                     float(d.get("speed", math.nan)), float(d.get("cost", math.nan)), where,
-                     bool(d.get("options", {}).get("impactless", False)), info={"status": d.get("status")})
-
-
-def _dynamics_of(d: dict, where: str):
-    from gaitopt.dynamics.symbolic import BipedDynamics
-    from gaitopt.provenance import repo_root
-    from gaitopt.robot.model import default_params_path, load_biped
-
-    params = d.get("model", {}).get("params")
-    path = default_params_path() if not params else Path(params)
-    if not path.is_absolute():
-        path = repo_root() / path
-    if not path.is_file():
-        raise InputError(f"{where}: robot parameter file {path} not found (pass dyn=)")
-    return BipedDynamics(load_biped(path))
+    return {V_PLUS: np.array(Vp, dtype=float).reshape(-1, 1), IMPULSE: np.array(imp, dtype=float).reshape(-1, 1)}
 
 
 def from_outcome(outcome) -> WarmStart:
-    """A :class:`WarmStart` from a solve's :class:`~gaitopt.solve.pipeline.Outcome` (its own interpolant
-    and values; ``solve_gait(guess=outcome)`` works as well)."""
-    from gaitopt.solve.pipeline import warm_values
-
+    """A :class:`WarmStart` from an :class:`~gaitopt.solve.outcome.Outcome` (its own interpolant, values
+    and history)."""
     prob = outcome.problem
-    return WarmStart(outcome.trajectory, warm_values(outcome.values), prob.name, prob.speed,
-                     float(outcome.report.cost), "outcome", bool(prob.options.get("impactless", False)))
+    return WarmStart(outcome.trajectory, carry_over(outcome.values), list(outcome.stages), prob.label, prob.speed,
+                     float(outcome.report.cost), "outcome")
 
 
-def retimed(guess: WarmStart, phases: dict[str, float]) -> WarmStart:
+def retimed(guess, phases: dict[str, float]) -> WarmStart:
     """The same motion in time with other phases: ``phases`` maps each new phase name to its share of
     the step (shares summing to 1), e.g. ``{"flat": 0.7, "toe": 0.3}`` to start a gait with a toe phase
     from a flat-foot optimum (the toe joint then starts at 0 and the optimiser opens it), or
-    ``{"flat": 1.0}`` for the converse (the toe angle is clipped to its flat-foot bound 0)."""
+    ``{"flat": 1.0}`` for the converse (the toe angle is clipped to its flat-foot bound 0). ``guess``:
+    a WarmStart or an Outcome."""
     shares = np.array(list(phases.values()), dtype=float)
     if not (np.all(shares > 0) and abs(shares.sum() - 1.0) < 1e-9):
         raise InputError(f"phase shares must be > 0 and sum to 1, got {phases}")
-    T = guess.trajectory.T
-    traj = Trajectory({k: float(s * T) for k, s in phases.items()}, guess.trajectory.sampler,
-                      guess.trajectory.nodes)
-    return WarmStart(traj, dict(guess.values), guess.gait, guess.speed, guess.cost, guess.source,
-                     guess.impactless, dict(guess.info))
+    g = guess if isinstance(guess, WarmStart) else from_outcome(guess)
+    T = g.trajectory.T
+    traj = Trajectory({k: float(s * T) for k, s in phases.items()}, g.trajectory.sampler, g.trajectory.knot_times)
+    return WarmStart(traj, dict(g.values), list(g.stages), g.label, g.speed, g.cost, g.source)
 
 
-__all__ = ["WarmStart", "load_result", "read_result", "from_outcome", "retimed", "hermite_sampler", "impact_values"]
+__all__ = ["WarmStart", "from_outcome", "retimed", "hermite_sampler", "impact_values"]

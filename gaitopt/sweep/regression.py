@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import json
 import sys
 from pathlib import Path
 
@@ -53,47 +52,29 @@ def committed_results(results_dir=None) -> list[Path]:
     return sorted(p for p in d.glob("*.json") if p.is_file())
 
 
-def problem_of(result: dict):
-    """The gait problem a result file was solved for (gait, speed, options, robot)."""
-    from gaitopt.problem.gait import GAITS
-    from gaitopt.provenance import repo_root
-    from gaitopt.robot.model import load_biped
-
-    gait = result.get("gait")
-    if gait not in GAITS:
-        raise InputError(f"result of unknown gait {gait!r}")
-    opts = {k: (tuple(v) if isinstance(v, list) else v) for k, v in result.get("options", {}).items()}
-    params = Path(result["model"]["params"])
-    biped = load_biped(params if params.is_absolute() else repo_root() / params)
-    return GAITS[gait](float(result["speed"]), biped=biped, **opts)
-
-
 def resolve(path, nodes: int = NODES) -> dict:
-    """Re-solve the problem of the result file ``path`` at ``nodes``, warm from the result itself; the
-    table row:
-    its status, verified cost (N^2.m.s), step duration T (s), step length (m) and vertical impulse share
-    I_z / (m g T)."""
+    """Re-solve the problem of the result file ``path`` at ``nodes``, warm from the result itself
+    (the default pipeline's warm route: dt from the guess, then a refinement if it fails between the
+    points); the table row: its status, verified cost (N^2.m.s), step duration T (s), step length (m)
+    and vertical impulse share I_z / (m g T)."""
     from gaitopt.provenance import provenance, repo_root
-    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.result import ResultFile
+    from gaitopt.solve.pipeline import Schedule, solve_gait
 
     p = Path(path)
-    d = json.loads(p.read_text(encoding="utf-8"))
-    from gaitopt.solve.warm import load_result
-
-    out = solve_gait(problem_of(d), "dt", nodes, guess=load_result(d))
+    rf = ResultFile.load(p)
+    problem = rf.problem()
+    out = ResultFile.from_outcome(solve_gait(problem, Schedule(nodes=nodes), guess=rf.warm_start(problem.dyn)))
     try:
         rel = str(p.resolve().relative_to(repo_root()))
     except ValueError:
         rel = p.name
     prov = provenance()
-    rep, biped = out.report, out.problem.biped
-    T = float(sum(out.trajectory.durations.values()))
-    share = float(rep.impact["impulse"][2]) / (biped.mass * biped.gravity * T)
-    return {"file": rel, "gait": d["gait"], "speed": repr(float(d["speed"])), "nodes": str(nodes),
-            "status": out.status, "cost": repr(float(rep.cost)), "duration": repr(T),
-            "step_length": repr(float(rep.step_length)), "impulse_share": repr(share),
-            "iterations": str(sum(s.result.iterations for s in out.stages)),
-            "git_commit": prov["git_commit"], "created": prov["created"]}
+    return {"file": rel, "gait": rf.label, "speed": repr(float(rf.speed)), "nodes": str(nodes),
+            "status": out.status.value, "cost": repr(float(out.cost)), "duration": repr(out.T),
+            "step_length": repr(float(out.step_length)), "impulse_share": repr(float(out.vertical_impulse_share)),
+            "iterations": str(out.solver["total_iterations"]), "git_commit": prov["git_commit"],
+            "created": prov["created"]}
 
 
 def read_table(path=None) -> dict[str, dict]:

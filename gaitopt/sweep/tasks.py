@@ -1,35 +1,31 @@
 """One start of one sweep point, as a picklable task that a local worker process or a Dask worker runs.
 
-A sweep point is a (gait, speed); a *start* is one way into its NLP:
+A sweep point is a (gait, speed); a *start* is one way into its NLP, each a pipeline of the library's
+steps (:mod:`gaitopt.solve.steps`), the same as ``gaitopt solve`` would run:
 
-* ``cold``: the full pipeline from the inverse-kinematics first guess (the paper's splines, then dt
-  warm-started from them), :func:`gaitopt.solve.pipeline.solve_gait`;
-* ``cold-step:F``: dt directly from a first guess whose nominal step length is F times
-  :func:`gaitopt.transcription.guess.nominal_step`'s (Ipopt's default, cold, barrier settings);
-* ``continuation:V``: dt from the same gait's optimum at speed V (a result dict, see
-  :mod:`gaitopt.solve.warm`);
-* ``cross:G``: dt from gait G's optimum at the same speed, its phases relabelled if they differ;
-* ``seed:FILE``: dt from a given result file (``--seed GAIT=FILE``), for a gait's first point.
+* ``cold``: :func:`~gaitopt.solve.pipeline.default_pipeline` from the inverse-kinematics first guess;
+* ``cold-step:F``: dt from a first guess whose nominal step length is F times
+  :func:`~gaitopt.transcription.guess.nominal_step`'s (coarse, then the point's mesh);
+* ``continuation:V``: the default pipeline warm from the same gait's optimum at speed V;
+* ``cross:G``: the default pipeline warm from gait G's optimum at the same speed (gait B from gait A's
+  optimum is retimed with the heel rising, as ``gaitopt solve --guess`` does);
+* ``seed:FILE``: the default pipeline warm from a given result file (``--seed GAIT=FILE``).
 
-:func:`run_start` returns the start's result dict (the same JSON as ``gaitopt solve`` writes, status
-included, also when the point is infeasible) or, if the start raised, its error message; it never
-raises for a failed solve, so that an infeasible point is recorded, not dropped.
+:func:`run_start` returns a :class:`StartResult`: the start's :class:`~gaitopt.result.file.ResultFile`
+(status included, also when the point is infeasible) or, if the start raised, its error message; it
+never raises for a failed solve, so that an infeasible point is recorded, not dropped.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-#: sweep gait name -> (key of :data:`gaitopt.problem.gait.GAITS`, impactless)
+#: sweep gait name -> (gait, impactless)
 GAIT_VARIANTS: dict[str, tuple[str, bool]] = {"A": ("A", False), "B": ("B", False), "B-impactless": ("B", True)}
-
-#: Ipopt's own (cold) barrier settings, overriding the pipeline's warm-start ones for ``cold-step``
-COLD_OPTIONS = {"ipopt.mu_init": 0.1, "ipopt.bound_push": 0.01, "ipopt.bound_frac": 0.01}
 
 
 @dataclass(frozen=True)
@@ -60,32 +56,58 @@ class Start:
 @dataclass
 class StartTask:
     """Everything a worker needs (no shared state): the point, the start, the solve settings and, for a
-    warm start, the source optimum's result dict."""
+    warm start, the source optimum's result."""
 
     gait: str  #: a key of GAIT_VARIANTS
     speed: float  #: m/s
     start: Start
     nodes: int
     robot: str | None = None  #: parameter file (None: the default robot)
-    options: dict = field(default_factory=dict)  #: problem options (clearance, trunk_roll_zero, ...)
+    options: dict = field(default_factory=dict)  #: GaitSpec options (clearance, trunk_roll_zero, ...)
     max_iter: int = 1000
-    guess: dict | None = field(default=None, repr=False)
+    guess: object = field(default=None, repr=False)  #: a ResultFile to start from
     compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
-    refine: int = 0  #: mesh doublings when the NLP converged but the verification failed (solve_gait)
-    grade: int = 0  #: dt meshes graded at each phase's ends (solve_gait)
+    refine: int = 0  #: mesh refinements when the NLP converged but the verification failed
+    grade: int = 0  #: dt meshes graded at each phase's ends
+
+
+@dataclass
+class StartResult:
+    """What a start gives back: its label, wall time (s: model, build, Ipopt, verification), the result
+    (None if it raised) and the error. ``status``, ``cost`` and ``max_violation`` are the result's (an
+    error ranks last in :func:`~gaitopt.solve.outcome.select_best`)."""
+
+    start: str
+    wall_time_s: float = 0.0
+    result: object = None  #: a ResultFile
+    error: str | None = None
+    traceback: str | None = field(default=None, repr=False)
+
+    @property
+    def status(self) -> str:
+        return self.result.status.value if self.result is not None else "error"
+
+    @property
+    def cost(self) -> float:
+        return self.result.cost if self.result is not None else math.nan
+
+    @property
+    def max_violation(self) -> float:
+        return self.result.max_violation if self.result is not None else math.inf
 
 
 _MODELS: dict = {}  # per worker process: robot path -> (biped, dyn), built once
-_NLPS = None  # per worker process: the transcribed NLPs, reused across speeds (gaitopt.solve.reuse)
+_CONTEXT = None  # per worker process: the solve context (its NLP cache reused across speeds)
 
 
-def _cache():
-    global _NLPS
-    if _NLPS is None:
+def _context():
+    global _CONTEXT
+    if _CONTEXT is None:
         from gaitopt.solve.reuse import NLPCache
+        from gaitopt.solve.stage import SolveContext
 
-        _NLPS = NLPCache(size=12)
-    return _NLPS
+        _CONTEXT = SolveContext(cache=NLPCache(size=12))
+    return _CONTEXT
 
 
 def _model(robot):
@@ -99,114 +121,70 @@ def _model(robot):
     return _MODELS[key]
 
 
-def build_problem(gait: str, speed: float, robot=None, options: dict | None = None):
-    """The gait problem of a sweep gait name at ``speed`` (InputError for an unknown name)."""
+def spec_of(gait: str, speed: float, options: dict | None = None):
+    """The :class:`~gaitopt.problem.spec.GaitSpec` of a sweep gait name at ``speed``."""
     from gaitopt.errors import InputError
-    from gaitopt.problem.gait import GAITS
+    from gaitopt.problem.spec import GaitSpec
 
     if gait not in GAIT_VARIANTS:
         raise InputError(f"unknown sweep gait {gait!r} (available: {', '.join(GAIT_VARIANTS)})")
     key, impactless = GAIT_VARIANTS[gait]
-    if key not in GAITS:
-        raise InputError(f"gait {key} is not implemented yet (needed by sweep gait {gait})")
+    return GaitSpec(key, speed, impactless=impactless, **(options or {}))
+
+
+def build_problem(gait: str, speed: float, robot=None, options: dict | None = None):
+    """The gait problem of a sweep gait name at ``speed`` (InputError for an unknown name)."""
     biped, dyn = _model(robot)
-    opts = dict(options or {})
-    if impactless:
-        opts["impactless"] = True
-    return GAITS[key](speed, biped=biped, dyn=dyn, **opts)
+    return spec_of(gait, speed, options).problem(biped, dyn)
 
 
-def _guess_for(problem, task: StartTask):
-    from gaitopt.solve.warm import load_result, retimed
-    from gaitopt.transcription.guess import FLAT_SHARE
+def pipeline_of(problem, task: StartTask):
+    """(the start's pipeline, its guess): see the module docstring."""
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import COLD_DT_NODES, Schedule, default_pipeline
+    from gaitopt.solve.steps import FirstGuess, RefineOnFailure, Sequence, Solve
 
-    g = load_result(task.guess, dyn=problem.dyn)
-    want = problem.phase_names()
-    if tuple(g.trajectory.durations) != want:
-        shares = {"flat": 1.0} if want == ("flat",) else dict(zip(want, (FLAT_SHARE, 1 - FLAT_SHARE)))
-        g = retimed(g, shares)
-    return g
-
-
-def _solve(problem, task: StartTask):
-    from gaitopt.solve.pipeline import solve_gait
-    from gaitopt.transcription.guess import impact_guess, nominal_step, swing_trajectory
-
-    opts = {"ipopt.max_iter": int(task.max_iter)}
-    common = dict(compile=task.compile, cache=_cache(), refine=task.refine, grade=task.grade)
+    schedule = Schedule(nodes=task.nodes, refine=task.refine, grade=task.grade)
     k = task.start.kind
     if k == "cold":
-        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, **common)
+        return default_pipeline(problem, schedule), None
     if k == "cold-step":
-        d0, T0 = nominal_step(problem.speed)
-        d = task.start.step_factor * d0
-        first = swing_trajectory(problem, step_length=d, duration=d / problem.speed)
-        guess = _Guess(first, impact_guess(problem, first))
-        return solve_gait(problem, "dt", task.nodes, ipopt_options={**COLD_OPTIONS, **opts}, guess=guess,
-                          **common)
+        coarse = min(task.nodes, COLD_DT_NODES)
+        steps = [Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, FirstGuess(task.start.step_factor))]
+        if coarse < task.nodes:
+            steps.append(Solve(schedule.dt(task.nodes)))
+        body = Sequence(tuple(steps))
+        return (RefineOnFailure(body, task.refine) if task.refine else body), None
     if k in ("continuation", "cross", "seed"):
-        return solve_gait(problem, "dt", task.nodes, ipopt_options=opts, guess=_guess_for(problem, task),
-                          **common)
+        guess = task.guess.warm_start(problem.dyn)
+        return default_pipeline(problem, schedule, guess), guess
     raise ValueError(f"unknown start kind {k!r}")
 
 
-@dataclass
-class _Guess:
-    trajectory: object
-    values: dict
-
-
-def normalised(d: dict) -> dict:
-    """``d`` as it reads back from its JSON file (numpy -> lists, exact floats): a point's warm start is
-    then the same whether its source was just solved or read from disk after a restart."""
-    from gaitopt.io import to_jsonable
-
-    return json.loads(json.dumps(to_jsonable(d)))
-
-
-def _check_interrupt() -> None:
-    try:
-        from gaitopt import interrupt
-    except ImportError:  # pragma: no cover -- older trees without gaitopt.interrupt
-        return
-    interrupt.check()
-
-
-def run_start(task: StartTask) -> dict:
-    """Run one start; return ``{"start", "wall_time_s", "result" (dict or None), "error" (str or None)}``.
-    ``wall_time_s``: the whole start (model, build, Ipopt, verification), s."""
-    from gaitopt.solve.result import outcome_to_dict
+def run_start(task: StartTask) -> StartResult:
+    """Run one start (see the module docstring); never raises for a failed solve."""
+    from gaitopt import interrupt
+    from gaitopt.result import ResultFile
+    from gaitopt.solve.pipeline import solve_gait
 
     t0 = time.perf_counter()
-    out = {"start": task.start.label, "result": None, "error": None}
+    out = StartResult(task.start.label)
     try:
         problem = build_problem(task.gait, task.speed, task.robot, task.options)
-        outcome = _solve(problem, task)
-        _check_interrupt()  # CasADi swallows a Ctrl-C during Ipopt: never record such a solve
-        res = outcome_to_dict(outcome)
-        res["sweep_gait"] = task.gait
-        out["result"] = normalised(res)
+        pipeline, guess = pipeline_of(problem, task)
+        ctx = _context()
+        ctx.ipopt_options = {"ipopt.max_iter": int(task.max_iter)}
+        ctx.compile = task.compile
+        outcome = solve_gait(problem, pipeline, guess=guess, context=ctx)
+        interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt: never record such a solve
+        out.result = ResultFile.from_outcome(outcome)
     except Exception as exc:  # recorded in the CSV (status "error"), never dropped
         msg = " ".join(str(exc).split()) or type(exc).__name__
-        out["error"] = f"{type(exc).__name__}: {msg}"
-        out["traceback"] = traceback.format_exc(limit=8)
-    out["wall_time_s"] = time.perf_counter() - t0
+        out.error = f"{type(exc).__name__}: {msg}"
+        out.traceback = traceback.format_exc(limit=8)
+    out.wall_time_s = time.perf_counter() - t0
     return out
 
 
-def best(outcomes: list[dict]) -> dict:
-    """The start to keep: the verified optimum of least cost (ties: the earlier start); if none is
-    optimal, the attempt with the smallest max_violation; if none produced a result, the first."""
-    ok = [o for o in outcomes if o["result"] and o["result"].get("status") == "optimal"]
-    if ok:
-        return min(ok, key=lambda o: o["result"]["cost"])
-    tried = [o for o in outcomes if o["result"]]
-    if tried:
-        def viol(o):
-            v = o["result"].get("max_violation")
-            return v if isinstance(v, (int, float)) and math.isfinite(v) else math.inf
-        return min(tried, key=viol)
-    return outcomes[0]
-
-
-__all__ = ["GAIT_VARIANTS", "Start", "StartTask", "run_start", "best", "build_problem", "normalised"]
+__all__ = ["GAIT_VARIANTS", "Start", "StartTask", "StartResult", "run_start", "build_problem", "spec_of",
+           "pipeline_of"]

@@ -5,7 +5,7 @@ their symbols, returns :class:`PhaseSamples` (the states at which path constrain
 evaluated), the boundary states of the step, and its own equality constraints (collocation defects,
 phase junctions). Shapes, with n the number of evaluation points of a phase:
 
-* ``Q, V, A``: (15, n) chain coordinates, velocities, accelerations (rad, rad/s, rad/s^2);
+* ``Q, V, A``: (nq, n) chain coordinates, velocities, accelerations (rad, rad/s, rad/s^2);
 * ``s``: (n,) normalised phase time in [0, 1]; ``weights``: (n,) quadrature weights summing to 1, so that
   int_phase L dt = T_phase * sum_i weights_i L_i;
 * ``T``: phase duration (s), a scalar symbol.
@@ -17,7 +17,7 @@ sampled at any time (its own interpolant), which the verification and the result
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Callable, Protocol
 
 import casadi as ca
 import numpy as np
@@ -40,7 +40,7 @@ class PhaseSamples:
 
 @dataclass
 class Boundary:
-    """Step start and end (pre-impact) chain states, (15,) each."""
+    """Step start and end (pre-impact) chain states, (nq,) each."""
 
     q_start: ca.MX
     v_start: ca.MX
@@ -52,13 +52,14 @@ class Boundary:
 class Trajectory:
     """A numeric step trajectory with its method's interpolant.
 
-    ``durations``: phase name -> duration (s), in order. ``sample(t)`` -> (q, v, a), arrays (len(t), 15),
-    and ``phase_of(t)`` -> phase names. ``nodes``: times of the method's own points (for plotting).
+    ``durations``: phase name -> duration (s), in order. ``sample(t)`` -> (q, v, a), arrays (len(t), nq),
+    and ``phase_of(t)`` -> phase names. ``knot_times``: times (s) of the method's mesh knots, the
+    boundaries of its polynomial pieces (the verification splits each interval between them).
     """
 
     durations: dict[str, float]
-    sampler: object  # callable (t: np.ndarray) -> (q, v, a)
-    nodes: np.ndarray
+    sampler: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    knot_times: np.ndarray
 
     @property
     def T(self) -> float:
@@ -107,6 +108,8 @@ def simpson(n_intervals: int, fractions=None) -> tuple[np.ndarray, np.ndarray]:
     (default equal, 1/n each); interval i adds f_i/6, 4 f_i/6, f_i/6 to the weights of its knot,
     midpoint and next knot."""
     N = n_intervals
+    if fractions is not None and np.all(np.abs(np.asarray(fractions, dtype=float) - 1.0 / N) <= 1e-15):
+        fractions = None
     if fractions is None:  # uniform (the exact formula, so that uniform meshes are unchanged)
         s = np.arange(2 * N + 1) / (2 * N)
         w = np.where(np.arange(2 * N + 1) % 2 == 1, 4.0, 2.0)
@@ -124,19 +127,3 @@ def simpson(n_intervals: int, fractions=None) -> tuple[np.ndarray, np.ndarray]:
     w[1::2] += 4 * f / 6
     w[2::2] += f / 6
     return s, w
-
-
-def graded_fractions(n_intervals: int, grade: int = 0) -> np.ndarray:
-    """Interval lengths (n,) as fractions of a phase, shortened at both its ends: proportional to
-    2^-grade, 2^-(grade-1), ..., 1/2, 1, ..., 1, 1/2, ..., 2^-grade (``grade`` = 0: a uniform mesh).
-    A phase starts with a jump (the impact's velocity, the toe's release at heel-off) after which the
-    motion changes fastest, and ends where the next jump is prepared; the constraints imposed only at
-    the points were broken between the points there (gait A at 1.6 m/s, N = 10: the lateral ZMP
-    outside the sole 5 ms after the impact; with the first intervals graded, the heel-side ZMP 23 ms
-    before the impact)."""
-    N, g = int(n_intervals), int(grade)
-    if g < 0:
-        raise ValueError(f"grade must be >= 0, got {grade!r}")
-    i = np.arange(N)
-    lengths = np.minimum(1.0, 2.0 ** (np.minimum(i, N - 1 - i) - g))
-    return lengths / lengths.sum()

@@ -12,7 +12,6 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.errors import SolveError
-from gaitopt.robot.model import NQ
 from gaitopt.transcription.base import Trajectory
 
 
@@ -25,7 +24,7 @@ def nominal_step(speed: float) -> tuple[float, float]:
 
 def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02,
                    toe_angle: float = 0.0):
-    """q (15,) with the swing foot flat, the swing toe at (step_length, step_width, 0), the rear (stance)
+    """q (nq,) with the swing foot flat, the swing toe at (step_length, step_width, 0), the rear (stance)
     foot rotated by ``toe_angle`` rad about its toe (0: flat), the trunk upright,
     midway between the feet, its hips near ``crouch`` m below the height of straight legs and midway
     along x (least squares, with the joint angles' squares).
@@ -36,13 +35,13 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     lengths, e.g. 0.33 and 0.35 m)."""
     b, dyn = problem.biped, problem.dyn
     w = b.hip_spacing if step_width is None else step_width
-    q, d = ca.MX.sym("q", NQ), ca.MX.sym("d")
+    nq = b.dims.nq
+    q, d = ca.MX.sym("q", nq), ca.MX.sym("d")
     p_sw, R_sw = dyn.placement("sw_toe")(q)
     p_tr, R_tr = dyn.placement("trunk_center")(q)
-    seg = b.params.segments
-    leg = seg["shank_length"].value + seg["thigh_length"].value
-    z_hip = b.params.foot["ankle_height"].value + ca.sqrt(leg**2 - (d / 2) ** 2) - crouch
-    x_mid = float(dyn.placement("trunk_center")(np.zeros(NQ))[0][0])  # above the ankles at q = 0
+    leg = b.leg_length
+    z_hip = b.ankle_height + ca.sqrt(leg**2 - (d / 2) ** 2) - crouch
+    x_mid = float(dyn.placement("trunk_center")(np.zeros(nq))[0][0])  # above the ankles at q = 0
     upright = lambda R: ca.vertcat(R[0, 1], R[0, 2], R[1, 2])  # noqa: E731  (R = I near the identity)
     g = ca.vertcat(p_sw - ca.vertcat(d, w, 0.0), upright(R_sw), upright(R_tr), p_tr[1] - w / 2, q[0] - toe_angle)
     # the hips' height and fore-aft place are wishes, not constraints: with the ankle pitch at its
@@ -51,9 +50,10 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     lo, hi = b.limits.lower.copy(), b.limits.upper.copy()
     solver = ca.nlpsol("ik", "ipopt", {"x": q, "p": d, "f": f, "g": g},
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
-    x = np.zeros(NQ)
+    x = np.zeros(nq)
     x[0] = toe_angle
-    x[[4, 11]] = -0.3, 0.3  # knees bent
+    for leg_, sign in (("st", -1.0), ("sw", 1.0)):  # knees bent (the swing knee's sign mirrored by E)
+        x[b.joint_index(leg_, "knee")] = sign * 0.3
     n = max(1, int(np.ceil(abs(step_length) / 0.05)))
     for dk in np.linspace(0.0, step_length, n + 1)[1:]:
         sol = solver(x0=x, p=dk, lbx=lo, ubx=hi, lbg=0, ubg=0)
@@ -90,11 +90,10 @@ def swing_trajectory(problem, step_length: float | None = None, duration: float 
     qi = b.relabel(qf)
     shares = [1.0] if len(toe) == 1 else ([FLAT_SHARE, 1 - FLAT_SHARE] if toe[-1] else [0.5, 0.5])
     Tf = T * shares[0] if toe[-1] else T
-    bump = np.zeros(NQ)
-    names = list(b.joint_names)
-    bump[names.index("sw_knee")] = lift
-    bump[names.index("sw_hip_pitch")] = -lift / 2
-    bump[names.index("sw_ankle_pitch")] = -lift / 2
+    bump = np.zeros(b.dims.nq)
+    bump[b.joint_index("sw", "knee")] = lift
+    bump[b.joint_index("sw", "hip_pitch")] = -lift / 2
+    bump[b.joint_index("sw", "ankle_pitch")] = -lift / 2
 
     def sampler(t):
         s = np.clip(np.asarray(t) / T, 0, 1)[:, None]
@@ -135,7 +134,7 @@ def with_toe_rise(problem, trajectory: Trajectory, angle: float = TOE_ANGLE_FROM
         raise ValueError("with_toe_rise: the trajectory's last phase must be the problem's toe phase")
     Tr = trajectory.durations["toe"]
     Tf = trajectory.T - Tr
-    k = list(problem.biped.joint_names).index("st_ankle_pitch")
+    k = problem.biped.joint_index("st", "ankle_pitch")
 
     def sampler(t):
         q, v, a = (np.array(x, dtype=float) for x in trajectory.sample(t))
@@ -148,4 +147,4 @@ def with_toe_rise(problem, trajectory: Trajectory, angle: float = TOE_ANGLE_FROM
             x[:, k] -= d
         return q, v, a
 
-    return Trajectory(dict(trajectory.durations), sampler, trajectory.nodes)
+    return Trajectory(dict(trajectory.durations), sampler, trajectory.knot_times)

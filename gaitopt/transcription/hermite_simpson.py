@@ -19,91 +19,119 @@ finer grid caught it). Path constraints are imposed at every point, the cost int
 rule (exact for the cubic pieces' polynomial parts). Because each point's
 variables are its own, the path constraints' derivatives are block diagonal: the NLP assembles the
 Lagrangian Hessian from one per-point Hessian mapped over the mesh. In a flat-foot phase the toe
-coordinate (rows 0, 15, 30 of z) is fixed to zero by bounds.
+coordinate (rows 0, nq, 2 nq of z) is fixed to zero by bounds.
+
+The mesh is data (:class:`~gaitopt.transcription.mesh.Mesh`): each phase has its own intervals, of any
+lengths h_k = f_k T (uniform, graded at the phase ends, or refined where the verification failed);
+every formula below holds with its interval's own h_k.
 """
 
 from __future__ import annotations
 
+from typing import Mapping
+
 import casadi as ca
 import numpy as np
 
-from gaitopt.robot.model import NQ
-from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, graded_fractions, simpson
+from gaitopt.errors import InputError
+from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, simpson
+from gaitopt.transcription.mesh import MAX_GRADE, Mesh  # noqa: F401 (MAX_GRADE re-exported)
+from gaitopt.transcription.methods import MethodSpec
 
-MAX_GRADE = 4  #: the finest grading offered: end intervals 2^-4 of the others
 A_MAX = 2000.0  # rad/s^2, a box on the accelerations for conditioning only (not meant to be active)
 
 
 class HermiteSimpson:
-    """Hermite-Simpson direct transcription with ``nodes`` intervals per phase; ``grade`` > 0 shortens
-    the first intervals of each phase (lengths proportional to 2^-grade, ..., 1/2, 1, 1, ...:
-    :func:`~gaitopt.transcription.base.graded_fractions`), where the motion changes fastest after the
-    impact or heel-off; every formula below then holds with its interval's own h_k = f_k T."""
+    """Hermite-Simpson direct transcription. ``nodes``: intervals per phase (an int, or a mapping phase
+    -> intervals); ``grade`` > 0 shortens the end intervals of each phase (lengths proportional to
+    2^-grade, ..., 1/2, 1, 1, ...: :func:`~gaitopt.transcription.mesh.graded_fractions`), where the
+    motion changes fastest after the impact or heel-off; ``mesh``: an explicit
+    :class:`~gaitopt.transcription.mesh.Mesh` (then ``nodes`` and ``grade`` are ignored)."""
 
     name = "dt"
 
-    def __init__(self, nodes: int = 30, grade: int = 0):
-        self.N = int(nodes)
-        self.grade = int(grade)
-        graded_fractions(self.N, self.grade)  # validates grade
+    def __init__(self, nodes: int | Mapping[str, int] = 30, grade: int = 0, mesh: Mesh | None = None):
+        self._spec = MethodSpec("dt", dict(nodes) if isinstance(nodes, Mapping) else int(nodes), int(grade), mesh)
+        self.nodes, self.grade, self.mesh = self._spec.intervals(), int(grade), mesh
 
-    def _nodes(self, problem, phase) -> int:
-        return self.N
+    @property
+    def spec(self) -> MethodSpec:
+        return self._spec
 
-    def _fractions(self, N):
-        """Interval lengths (N,) as fractions of the phase, or None for a uniform mesh."""
-        return graded_fractions(N, self.grade) if self.grade else None
+    @property
+    def N(self) -> int:
+        """The fewest intervals of any phase (the single N of a uniform schedule)."""
+        return self._spec.coarsest()
 
-    def _h(self, T, N, rows: int):
+    def mesh_for(self, problem) -> Mesh:
+        """The mesh of ``problem``'s phases (InputError if an explicit mesh names other phases)."""
+        names = problem.phase_names()
+        if self.mesh is not None:
+            if self.mesh.names != names:
+                raise InputError(f"mesh phases {self.mesh.names} are not the problem's {names}")
+            return self.mesh
+        if isinstance(self.nodes, dict) and set(self.nodes) != set(names):
+            raise InputError(f"intervals given for phases {sorted(self.nodes)}, the problem has {list(names)}")
+        return Mesh.uniform(names, self.nodes, self.grade)
+
+    def exact_spec(self, problem) -> MethodSpec:
+        """The spec with this problem's explicit mesh (what a re-solve needs to reproduce the points)."""
+        return MethodSpec("dt", self._spec.nodes, self.grade, self.mesh_for(problem))
+
+    def _h(self, T, fractions: np.ndarray, rows: int):
         """Interval lengths h_k (s) as a (rows, N) expression (a scalar T / N on a uniform mesh)."""
-        f = self._fractions(N)
-        return T / N if f is None else ca.repmat(T * ca.DM(f).T, rows, 1)
+        N = len(fractions)
+        if np.all(np.abs(fractions - 1.0 / N) <= 1e-15):
+            return T / N
+        return ca.repmat(T * ca.DM(fractions).T, rows, 1)
 
     # --- declaration --------------------------------------------------------------------------------
     def declare(self, problem, layout) -> None:
-        lim = problem.biped.limits
+        lim, nq = problem.biped.limits, problem.biped.dims.nq
+        mesh = self.mesh_for(problem)
         for ph in problem.phases:
-            N = self._nodes(problem, ph)
+            N = mesh.intervals(ph.name)
             qlo, qhi = lim.lower.copy(), lim.upper.copy()
-            vmax, amax = lim.velocity.copy(), np.full(NQ, A_MAX)
+            vmax, amax = lim.velocity.copy(), np.full(nq, A_MAX)
             if not ph.toe_free:
                 qlo[0] = qhi[0] = vmax[0] = amax[0] = 0.0
             lo, hi = np.concatenate([qlo, -vmax, -amax]), np.concatenate([qhi, vmax, amax])
             lo = np.tile(lo[:, None], 2 * N + 1)
             if ph.toe_free and ph is not problem.phases[0]:
                 lo[0, 0] = -np.inf  # heel-off: q0 = 0 by the junction (see heel_off_rows)
-            scale = np.concatenate([np.ones(NQ), np.ones(NQ), np.full(NQ, 10.0)])
-            layout.add(f"{ph.name}.z", (3 * NQ, 2 * N + 1), lo, hi, 0.0, scale)
+            scale = np.concatenate([np.ones(nq), np.ones(nq), np.full(nq, 10.0)])
+            layout.add(f"{ph.name}.z", (3 * nq, 2 * N + 1), lo, hi, 0.0, scale)
             layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
 
     # --- symbolic views -----------------------------------------------------------------------------
     @staticmethod
-    def _split(z):
-        return z[:NQ, :], z[NQ:2 * NQ, :], z[2 * NQ:, :]
+    def _split(z, nq):
+        return z[:nq, :], z[nq:2 * nq, :], z[2 * nq:, :]
 
     def samples(self, problem, var) -> list[PhaseSamples]:
-        out = []
+        out, nq, mesh = [], problem.biped.dims.nq, self.mesh_for(problem)
         for ph in problem.phases:
             z = var[f"{ph.name}.z"]
-            q, v, a = self._split(z)
-            N = self._nodes(problem, ph)
-            s, w = simpson(N, self._fractions(N))
+            q, v, a = self._split(z, nq)
+            s, w = simpson(mesh.intervals(ph.name), mesh.fractions(ph.name))
             out.append(PhaseSamples(ph.name, q, v, a, s, w, var[f"{ph.name}.T"], z_block=f"{ph.name}.z"))
         return out
 
     def boundary(self, problem, var) -> Boundary:
+        nq = problem.biped.dims.nq
         first, last = var[f"{problem.phases[0].name}.z"], var[f"{problem.phases[-1].name}.z"]
-        return Boundary(first[:NQ, 0], first[NQ:2 * NQ, 0], last[:NQ, -1], last[NQ:2 * NQ, -1])
+        return Boundary(first[:nq, 0], first[nq:2 * nq, 0], last[:nq, -1], last[nq:2 * nq, -1])
 
     def equalities(self, problem, var):
-        eqs = []
+        eqs, nq, mesh = [], problem.biped.dims.nq, self.mesh_for(problem)
         for ph in problem.phases:
-            N = self._nodes(problem, ph)
-            q, v, a = self._split(var[f"{ph.name}.z"])
+            f = mesh.fractions(ph.name)
+            N = len(f)
+            q, v, a = self._split(var[f"{ph.name}.z"], nq)
             if not ph.toe_free:  # the toe rows are fixed to zero: their defects would be 0 = 0
                 q, v, a = q[1:, :], v[1:, :], a[1:, :]
             nr = q.shape[0]
-            h = self._h(var[f"{ph.name}.T"], N, nr)
+            h = self._h(var[f"{ph.name}.T"], f, nr)
             k, m, k1 = slice(0, 2 * N - 1, 2), slice(1, 2 * N, 2), slice(2, 2 * N + 1, 2)
             iq = q[:, m] - (q[:, k] + q[:, k1]) / 2 - h / 8 * (v[:, k] - v[:, k1])
             iv = v[:, m] - (v[:, k] + v[:, k1]) / 2 - h / 8 * (a[:, k] - a[:, k1])
@@ -119,7 +147,7 @@ class HermiteSimpson:
             eqs.append((f"{ph.name}.collocation_v", ca.vec(dv), np.full(nr * N, 10.0)))
         for p0, p1 in zip(problem.phases[:-1], problem.phases[1:]):
             z0, z1 = var[f"{p0.name}.z"], var[f"{p1.name}.z"]
-            eqs.append((f"junction_{p0.name}_{p1.name}", z1[:2 * NQ, 0] - z0[:2 * NQ, -1], np.full(2 * NQ, 0.01)))
+            eqs.append((f"junction_{p0.name}_{p1.name}", z1[:2 * nq, 0] - z0[:2 * nq, -1], np.full(2 * nq, 0.01)))
         return eqs
 
     def inequalities(self, problem, var):
@@ -134,14 +162,15 @@ class HermiteSimpson:
         identities an equality holds at exactly, which leaves Ipopt's barrier no interior (its duals
         grew to 1e12 in a first try); both are relaxed to -inf. The later hull rows and bounds hold the
         heel above the ground from there on."""
-        lim = problem.biped.limits
+        lim, nq, mesh = problem.biped.limits, problem.biped.dims.nq, self.mesh_for(problem)
         out = []
         for ph in problem.phases:
-            N = self._nodes(problem, ph)
-            q, v, a = self._split(var[f"{ph.name}.z"])
+            f = mesh.fractions(ph.name)
+            N = len(f)
+            q, v, a = self._split(var[f"{ph.name}.z"], nq)
             k, k1 = slice(0, 2 * N - 1, 2), slice(2, 2 * N + 1, 2)
-            r = slice(0 if ph.toe_free else 1, NQ)  # the toe angle too where it moves
-            h = self._h(var[f"{ph.name}.T"], N, NQ - r.start)
+            r = slice(0 if ph.toe_free else 1, nq)  # the toe angle too where it moves
+            h = self._h(var[f"{ph.name}.T"], f, nq - r.start)
             lo, hi = np.tile(lim.lower[r, None], N), np.tile(lim.upper[r, None], N)
             vm = np.tile(lim.velocity[r, None], N)
             lo_in = lo.copy()
@@ -155,25 +184,24 @@ class HermiteSimpson:
 
     # --- numeric ------------------------------------------------------------------------------------
     def trajectory(self, problem, values) -> Trajectory:
-        pieces, durations, nodes, t0 = [], {}, [], 0.0
+        pieces, durations, knots_t, t0 = [], {}, [], 0.0
+        nq, mesh = problem.biped.dims.nq, self.mesh_for(problem)
         for ph in problem.phases:
-            N = self._nodes(problem, ph)
+            N = mesh.intervals(ph.name)
             T = float(values[f"{ph.name}.T"].ravel()[0])
             z = values[f"{ph.name}.z"]
-            q, v, a = z[:NQ, ::2], z[NQ:2 * NQ, ::2], z[2 * NQ:, ::2]
-            am = z[2 * NQ:, 1::2]
-            f = self._fractions(N)
-            knots = np.arange(N + 1) / N if f is None else np.concatenate([[0.0], np.cumsum(f)])
-            knots[-1] = 1.0
+            q, v, a = z[:nq, ::2], z[nq:2 * nq, ::2], z[2 * nq:, ::2]
+            am = z[2 * nq:, 1::2]
+            knots = mesh.knots(ph.name)
             pieces.append((t0, T, N, q, v, a, am, T * knots))
             durations[ph.name] = T
-            nodes.append(t0 + T * knots)
+            knots_t.append(t0 + T * knots)
             t0 += T
 
         edges = np.cumsum([p[1] for p in pieces])
 
         def sampler(t):
-            out = np.zeros((3, len(t), NQ))
+            out = np.zeros((3, len(t), nq))
             for i, ti in enumerate(t):
                 j = min(int(np.searchsorted(edges, ti - 1e-12)), len(pieces) - 1)
                 t0_, T_, N_, q, v, a, am, tk = pieces[j]
@@ -186,14 +214,14 @@ class HermiteSimpson:
                 out[2, i] = l0 * a[:, k] + l1 * am[:, k] + l2 * a[:, k + 1]
             return out[0], out[1], out[2]
 
-        return Trajectory(durations, sampler, np.concatenate(nodes))
+        return Trajectory(durations, sampler, np.concatenate(knots_t))
 
     def guess_from(self, problem, layout, trajectory: Trajectory, values: dict) -> None:
-        t0 = 0.0
+        t0, mesh = 0.0, self.mesh_for(problem)
         for ph in problem.phases:
-            N = self._nodes(problem, ph)
             T = trajectory.durations[ph.name]
-            q, v, a = trajectory.sample(t0 + T * simpson(N, self._fractions(N))[0])
+            s = simpson(mesh.intervals(ph.name), mesh.fractions(ph.name))[0]
+            q, v, a = trajectory.sample(t0 + T * s)
             layout.set_initial(f"{ph.name}.z", np.hstack([q, v, a]).T)
             layout.set_initial(f"{ph.name}.T", T)
             t0 += T

@@ -23,20 +23,14 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
-from gaitopt.robot.model import NQ
+from gaitopt.transcription.blocks import IMPULSE, V_PLUS, integral_block
 from gaitopt.transcription.compiled import compile_functions
+from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay
 from gaitopt.transcription.layout import Layout
 
 J_REF = 1000.0  # N^2.m.s, cost scale: the paper's costs are a few thousand
-#: Ipopt's "acceptable" stop: 10 consecutive iterates with the scaled KKT error below 1e-4, the
-#: constraints satisfied to 1e-8 (scaled) and the objective changing by less than 1e-5 (relative) per
-#: iteration. Gait B at N = 20 otherwise crept along a flat valley for hundreds of iterations of
-#: tiny full steps (cost 459.61 -> 459.58 in iterations 540-550, dual infeasibility 8e-6 throughout).
-#: The return status says which stop it was; the verification checks feasibility independently.
-ACCEPTABLE = {"ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10, "ipopt.acceptable_constr_viol_tol": 1e-8,
-              "ipopt.acceptable_obj_change_tol": 1e-5}
-
-
+#: an elastic slack starts this far (scaled units) above what the initial guess violates its row by
+ELASTIC_START = float(__import__("os").environ.get("ELASTIC_START", "1.0"))
 @dataclass
 class RowBlock:
     """Rows of g: ``size`` rows from ``start``, repeated ``count`` times every ``stride`` rows (path terms
@@ -64,26 +58,37 @@ class Transcribed:
     lbg: np.ndarray
     ubg: np.ndarray
     rows: list[RowBlock]
-    cost_terms_p: ca.Function  # (x, speed) -> per-term cost values (N^2.m.s), in problem.costs order
-    g_p: ca.Function  # (x, speed) -> scaled g
+    cost_terms_p: ca.Function  # (x, p) -> per-term cost values (N^2.m.s), in problem.costs order
+    g_p: ca.Function  # (x, p) -> scaled g
     build_time: float = 0.0
     #: "<phase>.integral" -> Function x -> the quadrature its integral variables must equal
     quadratures: dict = field(default_factory=dict)
-    speed: float = math.nan  #: m/s, the value of the parameter p that solve() passes
+    speed: float = math.nan  #: m/s, the parameter p[0] that solve() passes
+    #: the elastic terms' weights are multiplied by this (p[1]); raised when a slack stays positive
+    elastic_scale: float = 1.0
+    #: Ipopt's iteration callback (:class:`~gaitopt.transcription.ipopt.IterationRelay`), kept alive here
+    relay: object = field(default=None, repr=False)
+    #: (elastic term names, Function (x, speed) -> their rows without the slacks, scaled), or None
+    elastic: tuple | None = field(default=None, repr=False)
 
     def __post_init__(self):
         if math.isnan(self.speed):
             self.speed = float(self.problem.speed)
 
     @property
+    def p(self) -> np.ndarray:
+        """The NLP's parameter vector: (speed m/s, elastic weight scale)."""
+        return np.array([self.speed, self.elastic_scale])
+
+    @property
     def cost_terms(self) -> ca.Function:
         """x -> per-term cost values (N^2.m.s) at this NLP's current speed."""
-        return _bind(self.cost_terms_p, self.speed)
+        return _bind(self.cost_terms_p, self.p)
 
     @property
     def g_fn(self) -> ca.Function:
         """x -> scaled g at this NLP's current speed."""
-        return _bind(self.g_p, self.speed)
+        return _bind(self.g_p, self.p)
 
     def for_problem(self, problem) -> "Transcribed":
         """This NLP for ``problem``, which must be the transcribed problem at another speed (same gait,
@@ -91,49 +96,50 @@ class Transcribed:
         parameter p = v changes, nothing is rebuilt. Returns self."""
         if problem.structure() != self.problem.structure():
             raise ValueError(f"cannot reuse the NLP of gait {self.problem.name} for another problem structure")
-        self.problem, self.speed = problem, float(problem.speed)
+        self.problem, self.speed, self.elastic_scale = problem, float(problem.speed), 1.0
         return self
+
+    def rows_of(self, term: str, phase: str | None = None) -> list[RowBlock]:
+        """The row blocks of the term (or method block) named ``term``: one per phase for a path term
+        (``phase`` to select one), one for an event or a method's own block."""
+        out = []
+        for r in self.rows:
+            if r.kind == "path":
+                continue
+            ph, _, name = r.name.rpartition("/") if r.kind == "path-term" else ("", "", r.name)
+            if name == term and (phase is None or ph == phase):
+                out.append(r)
+        return out
 
     def initialise_integrals(self) -> None:
         """Set the integral variables of the initial guess to the quadratures of its trajectory, so that
         the integral rows hold and the objective is the guess's true cost (with zeros, Ipopt first
-        lowers the cost by breaking those rows and needs ~200 iterations to recover)."""
+        lowers the cost by breaking those rows and needs ~200 iterations to recover); and the slacks of
+        elastic terms just above what the guess violates them by."""
         x0 = np.clip(self.layout.initial(), *self.layout.bounds())  # as solve() will start
         for name, quad in self.quadratures.items():
             self.layout.set_initial(name, np.array(quad(x0)))
-
-
-@dataclass
-class NLPResult:
-    values: dict
-    x: np.ndarray
-    lam_g: np.ndarray
-    cost: float
-    cost_terms: dict
-    success: bool
-    status: str
-    iterations: int
-    wall_time: float
-    max_scaled_violation: float = field(default=np.nan)
-    lam_x: np.ndarray | None = field(default=None, repr=False)  #: bound multipliers (scaled x)
-    #: Ipopt's counters and timers as CasADi reports them: n_call_<callback>, t_wall_<...>, t_proc_<...>
-    #: (s; callbacks nlp_f, nlp_g, nlp_grad_f, nlp_jac_g, nlp_hess_l)
-    ipopt_stats: dict = field(default_factory=dict, repr=False)
-
-    @property
-    def timing(self) -> dict:
-        """Wall times (s): "total", per callback "f", "g", "grad_f", "jac_g", "hess_l" (function and
-        derivative evaluations), and "ipopt", the rest (Ipopt's own work, MUMPS included)."""
-        return ipopt_timing(self.ipopt_stats)
+        if self.elastic:  # slacks just large enough that the start satisfies the elastic rows, plus 0.01
+            names, rows_fn = self.elastic
+            g = np.array(rows_fn(x0, self.p)).ravel()
+            k = 0
+            for name in names:
+                term = self.problem.events[name]
+                blk = self.layout.blocks[elastic_block(name)]
+                lo, hi, sc = bounds_vector(term, blk.size)
+                gi = g[k:k + blk.size]
+                need = np.where(np.isfinite(lo / sc), lo / sc - gi, gi - hi / sc)
+                self.layout.set_initial(elastic_block(name), np.maximum(need, 0.0) + ELASTIC_START)
+                k += blk.size
 
 
 def _node_function(problem, phase_name: str, compile: bool = False):
-    """Per-point Function z = (q, v, a) (45,), s, sigma -> (g scaled, L per cost term), its Jacobian
+    """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term), its Jacobian
     and Hessian Functions (compiled to C if ``compile``, see :mod:`gaitopt.transcription.compiled`),
     the term blocks within g and the scaled bounds of one point."""
-    dyn = problem.dyn
-    z, s, sigma = ca.SX.sym("z", 3 * NQ), ca.SX.sym("s"), ca.SX.sym("sigma")
-    ctx = NodeContext(dyn, z[:NQ], z[NQ:2 * NQ], z[2 * NQ:], s, sigma)
+    dyn, nq = problem.dyn, problem.biped.dims.nq
+    z, s, sigma = ca.SX.sym("z", 3 * nq), ca.SX.sym("s"), ca.SX.sym("sigma")
+    ctx = NodeContext(dyn, z[:nq], z[nq:2 * nq], z[2 * nq:], s, sigma)
     g, blocks, lb, ub = [], [], [], []
     off = 0
     for term in problem.path:
@@ -167,11 +173,13 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     mg = problem.biped.mass * problem.biped.gravity
     ncost = len(problem.costs.names())
     for ph in problem.phases:
-        layout.add(f"{ph.name}.integral", (ncost, 1), 0.0 if ncost else -np.inf, np.inf, 0.0, 1e4)
-    layout.add("impact.V_plus", (NQ + 5, 1), -20.0, 20.0, 0.0, 1.0)
-    layout.add("impact.impulse", (6, 1), -mg, mg, 0.0, 10.0)
+        layout.add(integral_block(ph.name), (ncost, 1), 0.0 if ncost else -np.inf, np.inf, 0.0, 1e4)
+    layout.add(V_PLUS, (problem.biped.dims.nv_float, 1), -20.0, 20.0, 0.0, 1.0)
+    layout.add(IMPULSE, (6, 1), -mg, mg, 0.0, 10.0)
+    elastic = _declare_elastic(problem, layout)
     x = ca.MX.sym("x", layout.size)
-    speed = ca.MX.sym("speed")  # the NLP's parameter p, m/s
+    pvec = ca.MX.sym("p", 2)  # the NLP's parameters: the speed (m/s) and the elastic terms' weight scale
+    speed, elastic_scale = pvec[0], pvec[1]
     var = layout.symbols(x)
     samples = method.samples(problem, var)
     T_total = sum(ps.T for ps in samples)
@@ -179,7 +187,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     g, lbg, ubg, rows = [], [], [], []
     rest = []  # (expr, row slice) of rows whose Hessian CasADi derives (not the per-point ones)
     quadratures = {}
-    nodes = []  # per-point Hessian pieces: (Hf, z_block, s, sigma, path row start, n, ng, integral row start, w)
+    points: list[_PointBlock] = []  # the structured phases' per-point derivative pieces
 
     def push(name, expr, lo, hi, kind, structured=False):
         start = sum(r.size for r in rows if r.kind != "path-term")
@@ -216,44 +224,100 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
         ng = G.shape[0]
         for name, off, size, *_ in blocks:  # per-term views of the point-major path block, for reports
             rows.append(RowBlock(f"{ps.name}/{name}", start + off, size, "path-term", stride=ng, count=n))
-        integral, quad = var[f"{ps.name}.integral"], ca.mtimes(L, ca.DM(ps.weights))
-        quadratures[f"{ps.name}.integral"] = ca.Function(f"quad_{ps.name}", [x], [quad])
+        integral, quad = var[integral_block(ps.name)], ca.mtimes(L, ca.DM(ps.weights))
+        quadratures[integral_block(ps.name)] = ca.Function(f"quad_{ps.name}", [x], [quad])
         istart = push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
         if structured:
-            nodes.append((Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral))
+            points.append(_PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral))
 
     b = method.boundary(problem, var)
-    ectx = EventContext(problem.dyn, b.q_end, b.v_end, var["impact.V_plus"], var["impact.impulse"], b.q_start,
+    ectx = EventContext(problem.dyn, b.q_end, b.v_end, var[V_PLUS], var[IMPULSE], b.q_start,
                         b.v_start, T_total, speed)
+    penalty, raw = 0, []
     for term in problem.events:
         e = ca.vec(term.fn(ectx))
         lo, hi, sc = bounds_vector(term, e.numel())
+        if term.name in elastic:  # lb <= g / sc + s, s >= 0, weight * sum(s) in the cost (exact penalty)
+            s_el = var[elastic_block(term.name)]
+            raw.append(e / ca.DM(sc))
+            e = e + ca.DM(sc) * (s_el if np.all(np.isinf(hi)) else -s_el)
+            penalty = penalty + elastic_scale * float(term.elastic) * ca.sum1(s_el)
         push(term.name, e / ca.DM(sc), lo / sc, hi / sc, "event")
 
     d = speed * T_total
-    terms = ca.vertcat(*[term.weight * sum(ps.T * var[f"{ps.name}.integral"][j] for ps in samples) / d
+    terms = ca.vertcat(*[term.weight * sum(ps.T * var[integral_block(ps.name)][j] for ps in samples) / d
                          for j, term in enumerate(problem.costs)])
-    J = ca.sum1(terms) / J_REF
+    J = ca.sum1(terms) / J_REF + penalty
     gx = ca.vertcat(*g)
+    relay = IterationRelay(f"live_{problem.name}_{method.name}", x.numel(), gx.numel())
     opts = {"ipopt.print_level": 0, "print_time": False, "record_time": True, "ipopt.max_iter": 3000,
-            "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes", **ACCEPTABLE}
-    if nodes:
-        opts["hess_lag"] = _hessian(x, speed, J, gx.numel(), rest, nodes, layout)
-        opts["jac_g"] = _jacobian(x, speed, gx, rows, rest, nodes, layout)
+            "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes", **ACCEPTABLE,
+            "iteration_callback": relay}
+    if points:
+        opts["hess_lag"] = _hessian(x, pvec, J, gx.numel(), rest, points, layout)
+        opts["jac_g"] = _jacobian(x, pvec, gx, rows, rest, points, layout)
     opts.update(ipopt_options or {})
-    solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "p": speed, "f": J, "g": gx}, opts)
-    return Transcribed(problem, method, layout, solver, np.concatenate(lbg), np.concatenate(ubg), rows,
-                       ca.Function("cost_terms", [x, speed], [terms]), ca.Function("g", [x, speed], [gx]),
-                       time.perf_counter() - t0, quadratures)
+    solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "p": pvec, "f": J, "g": gx}, opts)
+    tp = Transcribed(problem, method, layout, solver, np.concatenate(lbg), np.concatenate(ubg), rows,
+                     ca.Function("cost_terms", [x, pvec], [terms]), ca.Function("g", [x, pvec], [gx]),
+                     time.perf_counter() - t0, quadratures, relay=relay)
+    if elastic:
+        tp.elastic = (list(elastic), ca.Function("elastic_rows", [x, pvec], [ca.vertcat(*raw)]))
+    return tp
 
 
-def _bind(fn: ca.Function, speed: float) -> ca.Function:
-    """x -> fn(x, speed)."""
+def elastic_block(term: str) -> str:
+    """The layout block of an elastic event term's slacks (one per row, in the term's scaled units)."""
+    return f"elastic.{term}"
+
+
+def _declare_elastic(problem, layout) -> list[str]:
+    """Declare the slack block of every elastic event term (``term.elastic`` set: a one-sided term whose
+    violation is penalised in the cost instead of forbidden, an exact penalty when the weight exceeds
+    the term's multiplier); its size from the term evaluated on placeholder symbols."""
+    names = []
+    d = problem.biped.dims
+    for term in problem.events:
+        if getattr(term, "elastic", None) is None:
+            continue
+        lo, hi, _ = bounds_vector(term, 1)
+        if np.isfinite(lo).any() == np.isfinite(hi).any():
+            raise ValueError(f"elastic event {term.name!r} must be bounded on one side only")
+        syms = [ca.MX.sym(n, k) for n, k in (("q", d.nq), ("v", d.nq), ("V", d.nv_float), ("I", 6),
+                                             ("q0", d.nq), ("v0", d.nq), ("T", 1))]
+        n = ca.vec(term.fn(EventContext(problem.dyn, *syms, speed=1.0))).numel()
+        layout.add(elastic_block(term.name), (n, 1), 0.0, np.inf, 0.0, 1.0)
+        names.append(term.name)
+    return names
+
+
+def _bind(fn: ca.Function, p) -> ca.Function:
+    """x -> fn(x, p)."""
     x = ca.MX.sym("x", fn.size1_in(0))
-    return ca.Function(fn.name(), [x], [fn(x, speed)])
+    return ca.Function(fn.name(), [x], [fn(x, ca.DM(p))])
 
 
-def _hessian(x, p, J, ng, rest, nodes, layout) -> ca.Function:
+@dataclass
+class _PointBlock:
+    """The per-point pieces of one structured phase: its Jacobian and Hessian Functions, the layout
+    block of its points' z (nz, n), its points' phase times s and step fractions sigma (n,), the start
+    row of its path block and of its integral rows, the rows per point ng, the quadrature weights (n,)
+    and its integral variables (symbolic)."""
+
+    jac: ca.Function
+    hess: ca.Function
+    z_block: str
+    s: np.ndarray
+    sigma: np.ndarray
+    path_start: int
+    n: int
+    ng: int
+    integral_start: int
+    weights: np.ndarray
+    integral: ca.MX
+
+
+def _hessian(x, p, J, ng, rest, points: list[_PointBlock], layout) -> ca.Function:
     """Hessian of the Lagrangian lam_f J + lam_g' g (upper triangle), for Ipopt.
 
     Per-point part: for each structured phase, the path rows of point i and its cost integrands only
@@ -267,12 +331,12 @@ def _hessian(x, p, J, ng, rest, nodes, layout) -> ca.Function:
         lag = lag + ca.dot(lam_g[start:start + expr.numel()], expr)
     H = ca.hessian(lag, x)[0]
     var = layout.symbols(x)
-    for _, Hf, zname, s, sigma, start, n, ng_pt, istart, w, _ in nodes:
-        blk = layout.blocks[zname]
-        lam = ca.reshape(lam_g[start:start + n * ng_pt], ng_pt, n)
-        mu = lam_g[istart:istart + Hf.size1_in(4)] / 1e4
-        nu = -ca.mtimes(mu, ca.DM(w).T)  # (ncost, n): d/dL of the integral rows
-        Hn = Hf.map(n, "serial")(var[zname], ca.DM(s).T, ca.DM(sigma).T, lam, nu)
+    for pb in points:
+        blk, n = layout.blocks[pb.z_block], pb.n
+        lam = ca.reshape(lam_g[pb.path_start:pb.path_start + n * pb.ng], pb.ng, n)
+        mu = lam_g[pb.integral_start:pb.integral_start + pb.hess.size1_in(4)] / 1e4
+        nu = -ca.mtimes(mu, ca.DM(pb.weights).T)  # (ncost, n): d/dL of the integral rows
+        Hn = pb.hess.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T, lam, nu)
         m = blk.shape[0]
         bd = ca.diagcat(*[Hn[:, i * m:(i + 1) * m] for i in range(n)])
         P = _selection(blk, x.numel())
@@ -287,59 +351,19 @@ def _selection(blk, nx: int) -> ca.DM:
     return ca.DM(ca.Sparsity.triplet(blk.size, nx, idx, [blk.offset + i for i in idx]), blk.scale.ravel(order="F"))
 
 
-def _jacobian(x, p, gx, rows, rest, nodes, layout) -> ca.Function:
+def _jacobian(x, p, gx, rows, rest, points: list[_PointBlock], layout) -> ca.Function:
     """Constraint Jacobian, row block by row block: CasADi's for the rest, and for the per-point path
     rows and integral rows the mapped per-point Jacobians placed block-diagonally (dense rows such as
     an integral over the mesh would otherwise defeat CasADi's seed colouring)."""
     parts = {start: ca.jacobian(expr, x) for expr, start in rest}
     var = layout.symbols(x)
-    for Jf, _, zname, s, sigma, start, n, ng_pt, istart, w, integral in nodes:
-        blk = layout.blocks[zname]
+    for pb in points:
+        blk, n = layout.blocks[pb.z_block], pb.n
         P = _selection(blk, x.numel())
-        Jg, JL = Jf.map(n, "serial")(var[zname], ca.DM(s).T, ca.DM(sigma).T)
+        Jg, JL = pb.jac.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T)
         m = blk.shape[0]
-        parts[start] = ca.mtimes(ca.diagcat(*[Jg[:, i * m:(i + 1) * m] for i in range(n)]), P)
-        wJL = ca.horzcat(*[-w[i] * JL[:, i * m:(i + 1) * m] for i in range(n)])
-        parts[istart] = (ca.jacobian(integral, x) + ca.mtimes(wJL, P)) / 1e4
+        parts[pb.path_start] = ca.mtimes(ca.diagcat(*[Jg[:, i * m:(i + 1) * m] for i in range(n)]), P)
+        wJL = ca.horzcat(*[-pb.weights[i] * JL[:, i * m:(i + 1) * m] for i in range(n)])
+        parts[pb.integral_start] = (ca.jacobian(pb.integral, x) + ca.mtimes(wJL, P)) / 1e4
     blocks = [parts[r.start] for r in rows if r.kind != "path-term"]
     return ca.Function("jac_g", [x, p], [gx, ca.vertcat(*blocks)], ["x", "p"], ["g", "jac_g_x"])
-
-
-def solve(tp: Transcribed, x0: np.ndarray | None = None, lam_g0=None, lam_x0=None) -> NLPResult:
-    """Run Ipopt from ``x0`` (scaled; default: the layout's initial guess) at the speed ``tp.speed``,
-    with the multipliers ``lam_g0``, ``lam_x0`` if given (they are used only if the solver was built
-    with ``ipopt.warm_start_init_point`` = "yes")."""
-    lbx, ubx = tp.layout.bounds()
-    x0 = tp.layout.initial() if x0 is None else x0
-    args = dict(x0=np.clip(x0, lbx, ubx), p=tp.speed, lbx=lbx, ubx=ubx, lbg=tp.lbg, ubg=tp.ubg)
-    if lam_g0 is not None:
-        args["lam_g0"] = lam_g0
-    if lam_x0 is not None:
-        args["lam_x0"] = lam_x0
-    t0 = time.perf_counter()
-    sol = tp.solver(**args)
-    wall = time.perf_counter() - t0
-    st = tp.solver.stats()
-    xs = np.array(sol["x"]).ravel()
-    terms = np.array(tp.cost_terms_p(xs, tp.speed)).ravel()
-    gv = np.array(tp.g_p(xs, tp.speed)).ravel()
-    viol = max(np.max(np.maximum(tp.lbg - gv, 0), initial=0), np.max(np.maximum(gv - tp.ubg, 0), initial=0))
-    return NLPResult(tp.layout.unpack(xs), xs, np.array(sol["lam_g"]).ravel(), float(terms.sum()),
-                     dict(zip(tp.problem.costs.names(), terms.tolist())), bool(st["success"]),
-                     str(st["return_status"]), int(st["iter_count"]), wall, float(viol),
-                     np.array(sol["lam_x"]).ravel(),
-                     {k: v for k, v in st.items() if k.startswith(("n_call_", "t_wall_", "t_proc_"))})
-
-
-CALLBACKS = ("f", "g", "grad_f", "jac_g", "hess_l")
-
-
-def ipopt_timing(stats: dict, clock: str = "wall") -> dict:
-    """Times (s) from a CasADi Ipopt solver's ``stats()`` (``record_time``), ``clock`` "wall" or "proc"
-    (CPU): the total, each callback's (``t_<clock>_nlp_<name>``), and "ipopt", the rest (Ipopt's own
-    work, MUMPS included)."""
-    out = {"total": float(stats.get(f"t_{clock}_total", math.nan))}
-    for name in CALLBACKS:
-        out[name] = float(stats.get(f"t_{clock}_nlp_{name}", 0.0))
-    out["ipopt"] = out["total"] - sum(out[n] for n in CALLBACKS)
-    return out

@@ -49,8 +49,8 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.errors import InputError
-from gaitopt.robot.model import NQ
 from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, simpson
+from gaitopt.transcription.methods import MethodSpec
 from gaitopt.transcription.toe_path import ToePath
 
 
@@ -65,7 +65,7 @@ def _basis(tau):
 
 
 def piece_eval(p0, m0, p1, m1, h, tau):
-    """q, qd, qdd (15, n) of the cubic Hermite piece from (p0, m0) to (p1, m1) over a duration h at
+    """q, qd, qdd (nq, n) of the cubic Hermite piece from (p0, m0) to (p1, m1) over a duration h at
     normalised times tau (n,) in [0, 1], for CasADi or numpy arguments."""
     H, dH, ddH = _basis(np.clip(np.asarray(tau, dtype=float), 0.0, 1.0))
     cols = [p0, h * m0, p1, h * m1]
@@ -77,7 +77,7 @@ def piece_eval(p0, m0, p1, m1, h, tau):
 
 def spline_eval(qi, vi, qm, qf, vf, T, s):
     """q, qd, qdd of gait A's 3-knot spline at normalised times s (n,): a list of (indices, q, v, a)
-    per piece, matrices (15, n_piece)."""
+    per piece, matrices (nq, n_piece)."""
     h = T / 2
     vm = (3 * (qf - qi) / h - vi - vf) / 4
     s = np.asarray(s, dtype=float)
@@ -107,6 +107,15 @@ class PaperSpline:
             raise InputError(f"unknown toe subphase {toe!r} (expected one of {', '.join(TOE_MODES)})")
         self.M = int(nodes)
         self.toe = toe
+        self._spec = MethodSpec("spline", self.M, toe=toe)
+
+    @property
+    def spec(self) -> MethodSpec:
+        return self._spec
+
+    def exact_spec(self, problem) -> MethodSpec:
+        """The spec (the grid is uniform: nothing depends on the problem)."""
+        return self._spec
 
     # --- structure ----------------------------------------------------------------------------------
     @staticmethod
@@ -121,7 +130,7 @@ class PaperSpline:
     def _toe_path(self, problem) -> ToePath | None:
         """The toe subphase's path and time law (gait B with ``toe="time-law"``), else None."""
         if self.toe == "time-law" and self._two_phase(problem):
-            return ToePath(self.M, problem.phases[1].name)
+            return ToePath(self.M, problem.phases[1].name, problem.biped.dims.nq)
         return None
 
     def _knots(self, problem, var):
@@ -141,7 +150,7 @@ class PaperSpline:
         return knots, [(0, 1, h, 0), (1, 2, h, 0)]
 
     def phase_points(self, problem, var, ip):
-        """q, v, a (15, 2M+1) of phase ``ip`` at its grid points, from the spline."""
+        """q, v, a (nq, 2M+1) of phase ``ip`` at its grid points, from the spline."""
         knots, pieces = self._knots(problem, var)
         tp = self._toe_path(problem)
         if tp is not None and ip == 1:
@@ -157,30 +166,30 @@ class PaperSpline:
 
     # --- declaration --------------------------------------------------------------------------------
     def declare(self, problem, layout) -> None:
-        two = self._two_phase(problem)
+        two, nq = self._two_phase(problem), problem.biped.dims.nq
         lim = problem.biped.limits
         lo, hi = lim.lower.copy(), lim.upper.copy()
         vmax = lim.velocity.copy()
         flat_lo, flat_hi, flat_v = lo.copy(), hi.copy(), vmax.copy()
         flat_lo[0] = flat_hi[0] = flat_v[0] = 0.0
         for k in ("q_i", "q_int"):
-            layout.add(f"spline.{k}", (NQ, 1), flat_lo, flat_hi, 0.0, 1.0)
-        layout.add("spline.v_i", (NQ, 1), -flat_v, flat_v, 0.0, 1.0)
+            layout.add(f"spline.{k}", (nq, 1), flat_lo, flat_hi, 0.0, 1.0)
+        layout.add("spline.v_i", (nq, 1), -flat_v, flat_v, 0.0, 1.0)
         tp = self._toe_path(problem)
         if two:
-            layout.add("spline.v_int", (NQ, 1), -flat_v, flat_v, 0.0, 1.0)
-            layout.add("spline.q_f", (NQ, 1), lo, hi, 0.0, 1.0)
+            layout.add("spline.v_int", (nq, 1), -flat_v, flat_v, 0.0, 1.0)
+            layout.add("spline.q_f", (nq, 1), lo, hi, 0.0, 1.0)
             if tp is not None:
                 tp.declare(layout, lim, problem.phases[1].duration_bounds[1])
             else:
-                layout.add("spline.v_f", (NQ, 1), -vmax, vmax, 0.0, 1.0)
+                layout.add("spline.v_f", (nq, 1), -vmax, vmax, 0.0, 1.0)
         else:
-            layout.add("spline.q_f", (NQ, 1), flat_lo, flat_hi, 0.0, 1.0)
-            layout.add("spline.v_f", (NQ, 1), -flat_v, flat_v, 0.0, 1.0)
-        scale = np.concatenate([np.ones(NQ), np.ones(NQ), np.full(NQ, 10.0)])
+            layout.add("spline.q_f", (nq, 1), flat_lo, flat_hi, 0.0, 1.0)
+            layout.add("spline.v_f", (nq, 1), -flat_v, flat_v, 0.0, 1.0)
+        scale = np.concatenate([np.ones(nq), np.ones(nq), np.full(nq, 10.0)])
         for ph in problem.phases:
             layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
-            amax = np.full(NQ, 2000.0)
+            amax = np.full(nq, 2000.0)
             plo, phi, pv = (lo, hi, vmax) if ph.toe_free else (flat_lo, flat_hi, flat_v)
             if not ph.toe_free:
                 amax[0] = 0.0
@@ -188,15 +197,15 @@ class PaperSpline:
             zlo = np.tile(zlo[:, None], 2 * self.M + 1)
             if ph.toe_free:
                 zlo[0, 0] = -np.inf  # heel-off: q0 = 0 by the spline (HermiteSimpson.inequalities)
-            layout.add(f"{ph.name}.z", (3 * NQ, 2 * self.M + 1), zlo, zhi, 0.0, scale)
+            layout.add(f"{ph.name}.z", (3 * nq, 2 * self.M + 1), zlo, zhi, 0.0, scale)
 
     # --- symbolic views -----------------------------------------------------------------------------
     def samples(self, problem, var) -> list[PhaseSamples]:
-        s, w = simpson(self.M)
+        s, w, nq = *simpson(self.M), problem.biped.dims.nq
         out = []
         for ph in problem.phases:
             z = var[f"{ph.name}.z"]
-            out.append(PhaseSamples(ph.name, z[:NQ, :], z[NQ:2 * NQ, :], z[2 * NQ:, :], s, w, var[f"{ph.name}.T"],
+            out.append(PhaseSamples(ph.name, z[:nq, :], z[nq:2 * nq, :], z[2 * nq:, :], s, w, var[f"{ph.name}.T"],
                                     z_block=f"{ph.name}.z"))
         return out
 
@@ -205,15 +214,15 @@ class PaperSpline:
         return Boundary(*knots[0], *knots[2])
 
     def equalities(self, problem, var):
-        eqs = []
+        eqs, nq = [], problem.biped.dims.nq
         for ip, ph in enumerate(problem.phases):
             z = var[f"{ph.name}.z"]
             Q, V, A = self.phase_points(problem, var, ip)
             r0 = 0 if ph.toe_free else 1  # in a flat phase the toe rows are fixed to zero
-            rows = slice(r0, NQ)
-            eqs += [(f"{ph.name}.lift_q", ca.vec(z[r0:NQ, :] - Q[rows, :]), 0.01),
-                    (f"{ph.name}.lift_v", ca.vec(z[NQ + r0:2 * NQ, :] - V[rows, :]), 0.01),
-                    (f"{ph.name}.lift_a", ca.vec(z[2 * NQ + r0:, :] - A[rows, :]), 0.1)]
+            rows = slice(r0, nq)
+            eqs += [(f"{ph.name}.lift_q", ca.vec(z[r0:nq, :] - Q[rows, :]), 0.01),
+                    (f"{ph.name}.lift_v", ca.vec(z[nq + r0:2 * nq, :] - V[rows, :]), 0.01),
+                    (f"{ph.name}.lift_a", ca.vec(z[2 * nq + r0:, :] - A[rows, :]), 0.1)]
         tp = self._toe_path(problem)
         if tp is not None:
             eqs += tp.equalities(var)
@@ -226,7 +235,7 @@ class PaperSpline:
         of the path's tangent times a bound of sdot on each interval, both for all t
         (:meth:`gaitopt.transcription.toe_path.ToePath.inequalities`)."""
         knots, pieces = self._knots(problem, var)
-        lim = problem.biped.limits
+        lim, nq = problem.biped.limits, problem.biped.dims.nq
         tp = self._toe_path(problem)
         out = []
         for k, (a, b, h, ip) in enumerate(pieces):
@@ -234,7 +243,7 @@ class PaperSpline:
                 out += tp.inequalities(var, *knots[1], lim)
                 continue
             (p0, m0), (p1, m1) = knots[a], knots[b]
-            r = slice(0 if problem.phases[ip].toe_free else 1, NQ)
+            r = slice(0 if problem.phases[ip].toe_free else 1, nq)
             a0 = (-6 * p0 + 6 * p1 - 4 * h * m0 - 2 * h * m1) / h**2  # qddot at the piece's start
             for tag, e in (("q_in", p0 + h / 3 * m0), ("q_out", p1 - h / 3 * m1)):
                 lo = lim.lower[r].copy()
@@ -260,9 +269,11 @@ class PaperSpline:
         edges = np.cumsum([0.0] + hs)
         durations = {ph.name: float(vals[f"{ph.name}.T"]) for ph in problem.phases}
 
+        nq = problem.biped.dims.nq
+
         def sampler(t):
             t = np.asarray(t, dtype=float)
-            q, v, a = np.zeros((3, len(t), NQ))
+            q, v, a = np.zeros((3, len(t), nq))
             which = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(pieces) - 1)
             for k, (ka, kb, _, _) in enumerate(pieces):
                 idx = np.where(which == k)[0]

@@ -92,8 +92,6 @@ import weakref
 import casadi as ca
 import numpy as np
 
-from gaitopt.robot.model import NQ
-
 #: lower bound of the path speed sdot at every point (1/s): monotony (23)-(24) with a margin (the toe
 #: subphase lasts at most 1 s, so the mean sdot is at least 1/s)
 SDOT_MIN = 0.1
@@ -161,9 +159,10 @@ class ToePath:
     """The toe subphase's path q_r(s) and lifted time law on ``2 M + 1`` points (see the module
     docstring). ``phase``: the toe phase's name (its blocks are ``<phase>.path``, ``<phase>.T``)."""
 
-    def __init__(self, M: int, phase: str = "toe"):
+    def __init__(self, M: int, phase: str = "toe", nq: int = 15):
         self.M = int(M)
         self.phase = phase
+        self.nq = int(nq)  #: chain coordinates (the robot's Dims.nq)
 
     @property
     def block(self) -> str:
@@ -176,9 +175,9 @@ class ToePath:
 
     # --- declaration --------------------------------------------------------------------------------
     def declare(self, layout, limits, T_max: float) -> None:
-        """``spline.dq_f`` (15, rad per unit s), ``spline.sdot0`` (1/s) and the lifted states."""
+        """``spline.dq_f`` (nq, rad per unit s), ``spline.sdot0`` (1/s) and the lifted states."""
         vmax = limits.velocity
-        layout.add("spline.dq_f", (NQ, 1), -vmax * T_max, vmax * T_max, 0.0, 0.1)
+        layout.add("spline.dq_f", (self.nq, 1), -vmax * T_max, vmax * T_max, 0.0, 0.1)
         layout.add("spline.sdot0", (1, 1), SDOT_MIN, SDOT_MAX, 10.0, 10.0)
         n = 2 * self.M + 1
         lo = np.tile(np.array([0.0, SDOT_MIN, -SDDOT_MAX])[:, None], n)
@@ -195,18 +194,18 @@ class ToePath:
         return q_int, v_int / var["spline.sdot0"], var["spline.q_f"], var["spline.dq_f"]
 
     def points(self, var, q_int, v_int):
-        """q, v, a (15, 2M+1) at the toe subphase's points, from the path and the lifted lambda."""
+        """q, v, a (nq, 2M+1) at the toe subphase's points, from the path and the lifted lambda."""
         lam = var[self.block]
         q, dq, ddq = path_eval(*self.params(var, q_int, v_int), lam[0, :])
         ld, ldd = lam[1, :], lam[2, :]
         if isinstance(q, (ca.MX, ca.SX)):
-            rep = lambda r: ca.repmat(r, NQ, 1)  # noqa: E731
+            rep = lambda r: ca.repmat(r, self.nq, 1)  # noqa: E731
         else:
-            rep = lambda r: np.tile(np.asarray(r).reshape(1, -1), (NQ, 1))  # noqa: E731
+            rep = lambda r: np.tile(np.asarray(r).reshape(1, -1), (self.nq, 1))  # noqa: E731
         return q, dq * rep(ld), ddq * rep(ld * ld) + dq * rep(ldd)
 
     def end_velocity(self, var):
-        """qdot at the impact (15, 1): dq_r/ds(1) sdot(1) (25)."""
+        """qdot at the impact (nq, 1): dq_r/ds(1) sdot(1) (25)."""
         return var["spline.dq_f"] * var[self.block][1, -1]
 
     def equalities(self, var):
@@ -235,9 +234,9 @@ class ToePath:
         ak, ak1 = P[2, 0:2 * M - 1:2], P[2, 2:2 * M + 1:2]
         d_in, d_out = dk + h / 3 * ak, dk1 - h / 3 * ak1
         _, dq, ddq = path_eval(q0, m0, q1, m1, P[0, 0:2 * M + 1:2])
-        c = [dq[:, :M], dq[:, :M] + ca.repmat((lk1 - lk) / 2, NQ, 1) * ddq[:, :M], dq[:, 1:]]
+        c = [dq[:, :M], dq[:, :M] + ca.repmat((lk1 - lk) / 2, self.nq, 1) * ddq[:, :M], dq[:, 1:]]
         vm = np.tile(limits.velocity[:, None], M).ravel("F")
-        Dr = ca.repmat(D, NQ, 1)
+        Dr = ca.repmat(D, self.nq, 1)
         out = [(f"{self.phase}.path_hull_q_in", q0 + m0 / 3, lo, limits.upper, 1.0),
                (f"{self.phase}.path_hull_q_out", q1 - m1 / 3, limits.lower, limits.upper, 1.0),
                (f"{self.phase}.path_within_interval",
@@ -282,11 +281,12 @@ _ZERO_MOMENT = weakref.WeakKeyDictionary()
 
 
 def zero_moment_function(dyn) -> ca.Function:
-    """(q, dq/ds, d2q/ds2 (15,), sdot) -> (sddot, I): the paper's (31), sddot = -Gamma_0(q, dq/ds sdot,
+    """(q, dq/ds, d2q/ds2 (nq,), sdot) -> (sddot, I): the paper's (31), sddot = -Gamma_0(q, dq/ds sdot,
     d2q/ds2 sdot^2) / I with I = M(q)[0, :] dq/ds (Gamma_0 is affine in sddot with slope I). Cached
     per dynamics object."""
     if dyn not in _ZERO_MOMENT:
-        q, dq, ddq, ld = (ca.MX.sym(n, k) for n, k in (("q", NQ), ("dq", NQ), ("ddq", NQ), ("sdot", 1)))
+        nq = dyn.nq
+        q, dq, ddq, ld = (ca.MX.sym(n, k) for n, k in (("q", nq), ("dq", nq), ("ddq", nq), ("sdot", 1)))
         I = ca.mtimes(dyn.mass_matrix(q)[0, :], dq)
         g0 = dyn.inverse_dynamics(q, dq * ld, ddq * ld**2)[0][0]
         _ZERO_MOMENT[dyn] = ca.Function("zero_moment_sddot", [q, dq, ddq, ld], [-g0 / I, I])
@@ -297,9 +297,10 @@ def zero_moment_function(dyn) -> ca.Function:
 def path_functions(dyn):
     """Numeric CasADi Functions of a point of the path: (q, dq/ds) -> I = M(q)[0, :] dq/ds (kg.m^2) and
     q -> G = -tau_0(q, 0, 0) = m g x_G (N.m), the gravity moment about the toe axis."""
-    q, dq = ca.SX.sym("q", NQ), ca.SX.sym("dq", NQ)
+    nq = dyn.nq
+    q, dq = ca.SX.sym("q", nq), ca.SX.sym("dq", nq)
     I = ca.mtimes(dyn.mass_matrix(q)[0, :], dq)
-    G = -dyn.inverse_dynamics(q, ca.SX.zeros(NQ), ca.SX.zeros(NQ))[0][0]
+    G = -dyn.inverse_dynamics(q, ca.SX.zeros(nq), ca.SX.zeros(nq))[0][0]
     return ca.Function("path_inertia", [q, dq], [I]), ca.Function("gravity_moment", [q], [G])
 
 

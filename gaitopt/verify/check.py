@@ -40,10 +40,9 @@ import numpy as np
 from gaitopt.problem.terms import bounds_vector
 from gaitopt.verify import events as ev
 from gaitopt.verify import path as pa
-from gaitopt.verify.report import VerificationReport, Violation
-from gaitopt.verify.sampling import JUNCTION_NUDGE, Kinematics, fine_grid, integrate, sample  # noqa: F401
+from gaitopt.verify.report import Failure, VerificationReport, Violation
+from gaitopt.verify.sampling import Kinematics, fine_grid, integrate, sample
 
-_integrate = integrate  # kept for callers of the former private name
 
 
 @dataclass
@@ -100,7 +99,7 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
     imp_solver = None if impulse is None else np.asarray(impulse, dtype=float).ravel()
     S = sample(problem, trajectory, factor)
     ctx = Context(problem, biped, Kinematics(biped))
-    violations = _path_violations(S, ctx)
+    violations, failures = _path_violations(S, ctx, tolerance)
     imp = ev.recompute_impact(biped, S.q[-1], S.v[-1], S.q[0], S.v[0], S.T)
     notes: list[str] = []
     violations.update(_event_violations(ctx, imp, Vp_solver, imp_solver, notes))
@@ -129,17 +128,19 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
         V_plus=imp.V_plus, cost=cost, mean_vertical_grf=float(int_fz / S.T), vertical_momentum_residual=float(residual),
         step_length=d, step_width=float(ctx.kin.placement("sw_toe", imp.q_end)[0][1]), twist_deg=ev.twist_deg(ctx, imp),
         toe_angle_deg=float(np.degrees(imp.q_end[0])), momentum_tolerance=float(momentum_tolerance),
-        cost_terms=cost_terms, notes=notes)
+        cost_terms=cost_terms, notes=notes, failures=failures)
     report.passed = not report.failed()
     return report
 
 
-def _path_violations(S, ctx) -> dict[str, Violation]:
-    """Every path term on the fine grid (interior terms and the clearance not at the step's ends)."""
+def _path_violations(S, ctx, tolerance: float) -> tuple[dict[str, Violation], list[Failure]]:
+    """Every path term on the fine grid (interior terms and the clearance not at the step's ends): its
+    worst violation, and every sample where it exceeds its pass threshold (the term's own
+    ``verify_tolerance``, else ``tolerance``)."""
     N = len(S.t)
     endpoint = np.zeros(N, bool)
     endpoint[[0, -1]] = True
-    out = {}
+    out, failures = {}, []
     for term in ctx.problem.path:
         mask = np.array([term.applies(p) for p in S.phase])
         if term.interior:
@@ -148,7 +149,14 @@ def _path_violations(S, ctx) -> dict[str, Violation]:
         g, rows = pa.evaluate(S, ctx, term, idx)
         where_of = (lambda k, idx=idx: f"t={S.t[idx[k]]:.3f} s ({S.phase[idx[k]]})")
         out[term.name] = _violation(term.name, g, term, rows, where_of, _scale_note(term, pa.NOTES))
-    return out
+        limit = tolerance if getattr(term, "verify_tolerance", None) is None else float(term.verify_tolerance)
+        if idx.size and np.size(g):
+            g2 = np.atleast_2d(np.asarray(g, dtype=float))
+            lb, ub, scale = bounds_vector(term, g2.shape[1])
+            worst = np.max(_excess(g2, lb, ub, scale), axis=1)
+            failures += [Failure(term.name, float(S.t[idx[k]]), S.phase[idx[k]], float(worst[k]))
+                         for k in np.flatnonzero(worst > limit)]
+    return out, failures
 
 
 #: scale (rad) and pass threshold (scaled) of ``passive_toe_drift``: the simulated toe angle within

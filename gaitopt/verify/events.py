@@ -19,15 +19,13 @@ import pinocchio as pin
 from gaitopt.problem.library import STANCE_CORNERS, SWING_CORNERS
 from gaitopt.problem.terms import EventContext
 
-NQ = 15  #: chain coordinates
-NV_FLOAT = 20  #: floating-base velocity size
 
 
 @dataclass
 class Impact:
-    """The step's end and the impact, recomputed. q_end, v_end (15,): pre-impact chain state;
-    V_plus (20,): post-impact floating-base velocity; impulse (6,) on the landing foot (about its toe,
-    world axes); q_next, v_next (15,): the relabeled post-impact state; q_start, v_start: the step's
+    """The step's end and the impact, recomputed. q_end, v_end (nq,): pre-impact chain state;
+    V_plus (nq + 5,): post-impact floating-base velocity; impulse (6,) on the landing foot (about its toe,
+    world axes); q_next, v_next (nq,): the relabeled post-impact state; q_start, v_start: the step's
     initial state; T: the step's duration (s)."""
 
     q_end: np.ndarray
@@ -62,16 +60,6 @@ def post_impact_velocity_z(biped, imp: Impact, frames) -> np.ndarray:
     pin.updateFramePlacements(fm, fd)
     return np.array([pin.getFrameVelocity(fm, fd, biped.frame_id(f, fm), pin.LOCAL_WORLD_ALIGNED).linear[2]
                      for f in frames])
-
-
-def _frames_of(term, default):
-    """The frames a library term's closure captured (e.g. the rear takeoff's), else ``default``."""
-    import inspect
-
-    try:
-        return tuple(inspect.getclosurevars(term.fn).nonlocals.get("frames", default))
-    except (TypeError, ValueError):
-        return tuple(default)
 
 
 LANDING = "landing"
@@ -113,7 +101,7 @@ def _impulse(ctx, imp, term):
 
 
 def _rear_takeoff(ctx, imp, term):
-    frames = _frames_of(term, STANCE_CORNERS)
+    frames = tuple(term.params.get("frames", STANCE_CORNERS))
     return post_impact_velocity_z(ctx.biped, imp, frames), list(frames), "impact"
 
 
@@ -135,6 +123,11 @@ def _step_width(ctx, imp, term):
     return np.array([ctx.kin.placement("sw_toe", imp.q_end)[0][1]]), ["sw_toe y"], LANDING
 
 
+def _impulse_share(ctx, imp, term):
+    mg = ctx.biped.mass * ctx.biped.gravity
+    return np.array([imp.impulse[2] - term.params["share"] * mg * imp.T]), ["I_z - share m g T"], "impact"
+
+
 EVENT_CHECKS = {
     "landing_flat": _landing_flat,
     "landing_approach": _landing_approach,
@@ -146,6 +139,7 @@ EVENT_CHECKS = {
     "final_toe_angle": _final_toe_angle,
     "trunk_roll_zero": _trunk_roll_zero,
     "step_width": _step_width,
+    "impulse_share": _impulse_share,
 }
 
 NOTES = {
@@ -160,6 +154,7 @@ NOTES = {
     "final_toe_angle": "per 0.01 rad",
     "trunk_roll_zero": "per 0.01 (trunk R[2,1])",
     "step_width": "per 0.01 m",
+    "impulse_share": "per 1 N.s (recomputed impulse)",
 }
 
 
@@ -170,7 +165,7 @@ def impact_comparison(imp: Impact, V_plus_solver, impulse_solver):
         return None
     dV, dI = np.abs(V_plus_solver - imp.V_plus), np.abs(impulse_solver - imp.impulse)
     e = np.concatenate([dV / 0.01, dI / 1.0])
-    return e, [f"V+[{i}]" for i in range(NV_FLOAT)] + [f"impulse[{i}]" for i in range(6)]
+    return e, [f"V+[{i}]" for i in range(len(imp.V_plus))] + [f"impulse[{i}]" for i in range(6)]
 
 
 def evaluate(ctx, imp: Impact, term):
@@ -184,8 +179,9 @@ def evaluate(ctx, imp: Impact, term):
 
 def casadi_event(problem, term, imp: Impact) -> np.ndarray:
     """A user event term's own CasADi function evaluated at the (recomputed) impact -> (n,)."""
-    syms = [ca.MX.sym(n, m) for n, m in (("q_end", NQ), ("v_end", NQ), ("V_plus", NV_FLOAT), ("impulse", 6),
-                                         ("q_start", NQ), ("v_start", NQ), ("T", 1))]
+    d = problem.biped.dims
+    syms = [ca.MX.sym(n, m) for n, m in (("q_end", d.nq), ("v_end", d.nq), ("V_plus", d.nv_float), ("impulse", 6),
+                                         ("q_start", d.nq), ("v_start", d.nq), ("T", 1))]
     out = term.fn(EventContext(problem.dyn, *syms, speed=problem.speed))
     out = ca.vec(out if isinstance(out, ca.MX) else ca.MX(ca.DM(np.atleast_1d(np.asarray(out, dtype=float)))))
     f = ca.Function(f"verify_{term.name}", syms, [out])

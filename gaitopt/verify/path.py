@@ -15,22 +15,20 @@ import numpy as np
 from gaitopt.problem.library import SWING_CORNERS
 from gaitopt.problem.terms import NodeContext
 
-NQ = 15
 
-
-def _torque(S, ctx, idx):
+def _torque(S, ctx, idx, term):
     return S.tau[idx, 1:], list(ctx.biped.actuated_names)
 
 
-def _joint_angle(S, ctx, idx):
+def _joint_angle(S, ctx, idx, term):
     return S.q[idx, 1:], list(ctx.biped.actuated_names)
 
 
-def _joint_velocity(S, ctx, idx):
+def _joint_velocity(S, ctx, idx, term):
     return S.v[idx, 1:], list(ctx.biped.actuated_names)
 
 
-def _flat_contact(S, ctx, idx):
+def _flat_contact(S, ctx, idx, term):
     b, w = ctx.biped, S.wrench[idx]
     fz, mu, L, lw = w[:, 2], b.friction, b.foot_length, b.foot_width
     g = np.column_stack([fz, mu * fz - np.hypot(w[:, 0], w[:, 1]), w[:, 4], L * fz - w[:, 4],
@@ -38,23 +36,23 @@ def _flat_contact(S, ctx, idx):
     return g, ["f_z >= 0", "friction cone", "x_zmp <= 0", "x_zmp >= -L_p", "y_zmp <= l_p/2", "y_zmp >= -l_p/2"]
 
 
-def _toe_contact(S, ctx, idx):
+def _toe_contact(S, ctx, idx, term):
     b, w = ctx.biped, S.wrench[idx]
     fz, mu, lw = w[:, 2], b.friction, b.foot_width
     g = np.column_stack([fz, mu * fz - np.hypot(w[:, 0], w[:, 1]), lw / 2 * fz - w[:, 3], lw / 2 * fz + w[:, 3]])
     return g, ["f_z >= 0", "friction cone", "y_zmp <= l_p/2", "y_zmp >= -l_p/2"]
 
 
-def _passive_toe(S, ctx, idx):
+def _passive_toe(S, ctx, idx, term):
     return S.tau[idx, :1], ["tau_0"]
 
 
-def _toe_angle(S, ctx, idx):
+def _toe_angle(S, ctx, idx, term):
     return S.q[idx, :1], ["q_0"]
 
 
-def _swing_clearance(S, ctx, idx):
-    h = float(ctx.problem.options.get("clearance", 0.0))
+def _swing_clearance(S, ctx, idx, term):
+    h = float(term.params["height"])
     floor = h * (4 * S.sigma[idx] * (1 - S.sigma[idx])) ** 2
     return ctx.kin.heights(SWING_CORNERS, S.q[idx]) - floor[:, None], list(SWING_CORNERS)
 
@@ -89,14 +87,14 @@ def evaluate(S, ctx, term, idx):
             raise KeyError(f"path term {term.name!r}: no verification check {term.check!r}")
         if idx.size == 0:
             return np.zeros((0, 1)), None
-        return PATH_CHECKS[term.check](S, ctx, idx)
+        return PATH_CHECKS[term.check](S, ctx, idx, term)
     return casadi_path(ctx.problem, term, S.q[idx], S.v[idx], S.a[idx], S.s_phase[idx], S.sigma[idx]), None
 
 
 def casadi_path(problem, term, q, v, a, s, sigma) -> np.ndarray:
     """A user path (or cost) term's own CasADi function evaluated at k points -> (k, n)."""
-    k = len(q)
-    sq, sv, sa = ca.SX.sym("q", NQ), ca.SX.sym("v", NQ), ca.SX.sym("a", NQ)
+    k, nq = len(q), problem.biped.dims.nq
+    sq, sv, sa = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
     ss, ssig = ca.SX.sym("s"), ca.SX.sym("sigma")
     out = term.fn(NodeContext(problem.dyn, sq, sv, sa, ss, ssig, backoff=False))
     out = ca.vec(out if isinstance(out, ca.SX) else ca.SX(ca.DM(np.atleast_1d(np.asarray(out, dtype=float)))))

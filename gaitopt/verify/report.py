@@ -30,16 +30,28 @@ class Violation:
         return bool(self.value <= (default if self.tolerance is None else self.tolerance))
 
 
+@dataclass(frozen=True)
+class Failure:
+    """A fine-grid sample where a path constraint exceeds its pass threshold: the term, the time (s)
+    and phase of the sample, the scaled violation there. The mesh refinement splits the intervals
+    that hold them (:mod:`gaitopt.solve.refine`)."""
+
+    term: str
+    t: float
+    phase: str
+    value: float
+
+
 @dataclass
 class VerificationReport:
     """Outcome of :func:`verify`, with the fine-grid samples for the result file.
 
-    t (N,) s, phase (N,) names; q, v, a (N, 15) rad, rad/s, rad/s^2; tau (N, 15) N.m; wrench (N, 6)
+    t (N,) s, phase (N,) names; q, v, a (N, nq) rad, rad/s, rad/s^2; tau (N, nq) N.m; wrench (N, 6)
     (N, N.m, world axes, about O_s); zmp (N, 2) m relative to O_s (NaN where |f_z| < 1e-9 m g). A phase
     junction appears twice (end of one phase, start of the next).
-    impact: ``impulse`` (6,) and ``V_plus`` (20,) recomputed by Pinocchio, ``v_minus`` (15,) the
-    pre-impact chain velocity, ``v_plus`` (15,) the relabeled post-impact chain velocity (0, E V+[6:]),
-    ``V_plus_solver`` / ``impulse_solver`` the optimiser's values (or None). V_plus: recomputed (20,).
+    impact: ``impulse`` (6,) and ``V_plus`` (nq + 5,) recomputed by Pinocchio, ``v_minus`` (nq,) the
+    pre-impact chain velocity, ``v_plus`` (nq,) the relabeled post-impact chain velocity (0, E V+[6:]),
+    ``V_plus_solver`` / ``impulse_solver`` the optimiser's values (or None). V_plus: recomputed (nq + 5,).
     cost: (1/d) int sum(tau[1:]^2) dt (N^2.m^2.s/m), d = step_length; cost_terms: every registered cost
     term, weight included (same units). mean_vertical_grf: (int f_z dt) / T (N).
     vertical_momentum_residual: (int f_z dt + I_z - m g T) / (m g T) (-), zero for a periodic gait
@@ -75,6 +87,8 @@ class VerificationReport:
     cost_terms: dict[str, float] = field(default_factory=dict)
     quadrature: str = QUADRATURE
     notes: list[str] = field(default_factory=list)
+    #: every fine-grid sample where a path constraint fails (:class:`Failure`), in time order per term
+    failures: list[Failure] = field(default_factory=list)
 
     def momentum_ok(self) -> bool:
         r = self.vertical_momentum_residual

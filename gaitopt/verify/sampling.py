@@ -1,6 +1,6 @@
 """The verification's fine grid: samples of a trajectory and their inverse dynamics by Pinocchio.
 
-``fine_grid`` lays ``factor`` points per mesh interval over each phase; :func:`sample` evaluates the
+``fine_grid`` splits every mesh interval of each phase into ``factor`` parts; :func:`sample` evaluates the
 trajectory's own interpolant there and runs ``pin.rnea`` at every sample, so that every check of
 :mod:`gaitopt.verify.path` and :mod:`gaitopt.verify.events` reads the same numbers.
 """
@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-NQ = 15  #: chain coordinates
 #: how far (in units of the step duration T) a phase's first and last samples are moved inside the
 #: phase, so that a trajectory's sampler (which cannot be told the phase) returns the accelerations of
 #: the right phase at a junction, where they may jump. Positions and velocities are continuous there.
@@ -20,10 +19,10 @@ JUNCTION_NUDGE = 1e-9
 
 
 def fine_grid(trajectory, factor: int = 4) -> list[tuple[str, float, float, np.ndarray]]:
-    """Per phase ``(name, t0, duration, t)``: ``factor * n + 1`` equally spaced times over the phase,
-    both ends included, with ``n`` = (number of distinct ``trajectory.nodes`` in the phase) - 1 (the
-    mesh intervals; at least 1), or, on a graded mesh, the phase's duration over its shortest interval
-    (rounded up), so that every interval has at least ``factor`` - 1 checks inside."""
+    """Per phase ``(name, t0, duration, t)``: every mesh interval of the phase (between consecutive
+    distinct ``trajectory.knot_times``; the whole phase if it has none inside) split into ``factor``
+    equal parts, both ends included: ``factor * n + 1`` times for n intervals, so that every interval,
+    however short (a graded or locally refined mesh), has ``factor - 1`` checks inside."""
     if int(factor) != factor or factor < 1:
         raise ValueError(f"factor must be an integer >= 1, got {factor!r}")
     factor = int(factor)
@@ -32,28 +31,42 @@ def fine_grid(trajectory, factor: int = 4) -> list[tuple[str, float, float, np.n
     edges = np.concatenate([[0.0], np.cumsum(durs)])
     T = float(edges[-1])
     eps = 1e-9 * max(T, 1.0)
-    nodes = np.sort(np.asarray(trajectory.nodes, dtype=float).ravel())
+    knots = np.sort(np.asarray(trajectory.knot_times, dtype=float).ravel())
     out = []
     for i, name in enumerate(names):
         t0, t1 = float(edges[i]), float(edges[i + 1])
-        inside = nodes[(nodes >= t0 - eps) & (nodes <= t1 + eps)]
-        gaps = np.diff(inside)
-        gaps = gaps[gaps > eps]
-        n_int = max(gaps.size, 1)
-        if gaps.size and (t1 - t0) / gaps.min() > n_int * (1 + 1e-6):  # graded: the shortest interval sets it
-            n_int = int(np.ceil((t1 - t0) / gaps.min() - 1e-6))
-        out.append((name, t0, t1 - t0, np.linspace(t0, t1, factor * n_int + 1)))
+        inside = knots[(knots > t0 + eps) & (knots < t1 - eps)]
+        k = np.concatenate([[t0], inside, [t1]])
+        k = k[np.concatenate([[True], np.diff(k) > eps])]
+        k[-1] = t1
+        parts = [np.linspace(a, b, factor + 1)[:-1] for a, b in zip(k[:-1], k[1:])]
+        out.append((name, t0, t1 - t0, np.concatenate(parts + [[t1]])))
     return out
 
 
 def integrate(y: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """int y dt over equally spaced t (composite Simpson; 3/8 rule on the last 3 intervals if the number
-    of intervals is odd; trapezoid for a single interval). y: (n,) or (n, m)."""
-    y = np.asarray(y, dtype=float)
+    """int y dt over increasing t: composite Simpson on each run of equally spaced samples (3/8 rule on
+    the last 3 intervals of a run with an odd number of intervals; trapezoid for a run of one interval).
+    A uniform grid is one run; the fine grid of a graded or refined mesh is one run per group of equal
+    mesh intervals. y: (n,) or (n, m)."""
+    y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
     n = len(t) - 1
     if n < 1:
         return np.zeros(y.shape[1:])
-    h = (t[-1] - t[0]) / n
+    h = np.diff(t)
+    total = np.zeros(y.shape[1:])
+    a = 0
+    while a < n:  # [a, b): a run of intervals of equal length
+        b = a + 1
+        while b < n and abs(h[b] - h[a]) <= 1e-9 * max(abs(h[a]), 1e-300):
+            b += 1
+        total = total + _simpson_run(y[a:b + 1], float(t[b] - t[a]) / (b - a))
+        a = b
+    return total
+
+
+def _simpson_run(y: np.ndarray, h: float) -> np.ndarray:
+    n = len(y) - 1
     if n == 1:
         return h * (y[0] + y[1]) / 2
     total = np.zeros(y.shape[1:])
@@ -70,7 +83,7 @@ class Samples:
     """The fine grid's samples (N of them; a phase junction appears twice).
 
     t (N,) s; phase (N,) names; s_phase (N,) phase time in [0, 1]; sigma (N,) the step fraction
-    (:meth:`~gaitopt.problem.gait.GaitProblem.step_fraction`); q, v, a (N, 15); tau (N, 15) N.m and
+    (:meth:`~gaitopt.problem.gait.GaitProblem.step_fraction`); q, v, a (N, nq); tau (N, nq) N.m and
     wrench (N, 6) by ``pin.rnea`` (ground on the stance foot, world axes, about O_s); zmp (N, 2) m
     (NaN where |f_z| < 1e-9 m g); segments: per phase (name, slice of the samples, its times).
     """
@@ -122,7 +135,7 @@ def sample(problem, trajectory, factor: int = 4) -> Samples:
     q, v, a = np.vstack(qs), np.vstack(vs), np.vstack(as_)
     N = len(q)
     data = biped.chain.createData()
-    tau, wrench = np.zeros((N, NQ)), np.zeros((N, 6))
+    tau, wrench = np.zeros((N, biped.dims.nq)), np.zeros((N, 6))
     for k in range(N):
         tau[k] = pin.rnea(biped.chain, data, q[k], v[k], a[k])
         wrench[k] = data.liMi[1].act(data.f[1]).vector  # joint 1 hangs from the world at O_s
@@ -147,7 +160,7 @@ class Kinematics:
         return M.translation.copy(), M.rotation.copy()
 
     def heights(self, frames, Q) -> np.ndarray:
-        """World z of ``frames`` at each configuration of Q (n, 15) -> (n, len(frames))."""
+        """World z of ``frames`` at each configuration of Q (n, nq) -> (n, len(frames))."""
         ids = [self.biped.frame_id(f) for f in frames]
         out = np.zeros((len(Q), len(ids)))
         for k, qk in enumerate(Q):

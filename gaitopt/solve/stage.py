@@ -1,0 +1,104 @@
+"""One stage of a solve: transcribe (or reuse) one NLP, start it from a guess, run Ipopt, verify.
+
+:func:`solve_stage` is the single place where a pipeline step meets the transcription, Ipopt and the
+verification; every step of :mod:`gaitopt.solve.steps` calls it. The :class:`SolveContext` holds what
+every stage of one run shares: Ipopt options, the verification's grid factor, compilation, the cache of
+transcribed NLPs, and a progress callback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable
+
+from gaitopt import interrupt
+from gaitopt.solve.outcome import Outcome, Stage, StartKind
+from gaitopt.transcription.blocks import carry_over
+from gaitopt.transcription.ipopt import solve
+from gaitopt.transcription.nlp import transcribe
+
+if TYPE_CHECKING:
+    from gaitopt.problem.gait import GaitProblem
+    from gaitopt.solve.reuse import NLPCache
+    from gaitopt.transcription.methods import MethodSpec
+
+#: Ipopt's barrier settings for a stage started from an optimum (a warm start): a small initial barrier
+#: parameter and bound push, so that the first iterations do not move the start away from its bounds
+WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
+#: Ipopt's barrier settings for a stage started from the first guess: mu_init 0.01 instead of Ipopt's 0.1.
+#: Measured on cold gait A solves at N = 8 (5 speeds and robots, README "Speed"): with the elastic rear
+#: takeoff, 685 iterations in all against 1063 with Ipopt's default
+COLD_START_OPTIONS = {"ipopt.mu_init": 1e-2}
+#: an elastic term's slack above this (scaled units) after a converged solve means the penalty was too
+#: weak there: the stage is re-solved from its optimum with the weights ELASTIC_RAISE times larger, at
+#: most ELASTIC_RAISES times (the same NLP: the weight scale is its parameter p[1])
+ELASTIC_SLACK_TOL, ELASTIC_RAISE, ELASTIC_RAISES = 1e-6, 10.0, 2
+
+
+@dataclass
+class SolveContext:
+    """Settings every stage of one run shares. ``ipopt_options`` apply to every stage (after a step's
+    own); ``verify_factor``: the verification's fine grid splits each mesh interval into this many parts;
+    ``compile``: per-point derivatives as compiled C; ``cache``: an NLPCache (None: build every NLP);
+    ``progress``: called with each Stage as it finishes; ``live``: called with (stage label, iteration,
+    scaled cost, constraint violation) at every Ipopt iteration (None: no callback)."""
+
+    ipopt_options: dict = field(default_factory=dict)
+    verify_factor: int = 4
+    compile: bool = False
+    cache: "NLPCache | None" = None
+    progress: Callable[[Stage], None] | None = None
+    live: Callable[[str, int, float, float], None] | None = None
+
+    def notify(self, stage: Stage) -> None:
+        if self.progress is not None:
+            self.progress(stage)
+
+
+def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartKind, ctx: SolveContext,
+                ipopt: dict | None = None, warm_options: bool | None = None) -> Outcome:
+    """Solve ``problem`` by the method of ``spec`` from ``guess`` (anything with ``trajectory``, ``values``
+    and ``stages``: a WarmStart, an Outcome, or a first guess) and verify the optimum; the outcome's
+    history is the guess's followed by this stage. ``ipopt``: this stage's own options (the context's
+    are applied after them); ``warm_options``: Ipopt's warm-start barrier settings (default: for any
+    start but the first guess)."""
+    from gaitopt.verify import verify
+
+    warm = start.warm if warm_options is None else bool(warm_options)
+    opts = dict(WARM_START_OPTIONS if warm else COLD_START_OPTIONS)
+    opts.update(ipopt or {})
+    opts.update(ctx.ipopt_options)
+    method = spec.build()
+    if ctx.cache is not None:
+        tp, reused = ctx.cache.get(problem, method, opts, ctx.compile)
+    else:
+        tp, reused = transcribe(problem, method, opts, compile=ctx.compile), False
+    method.guess_from(problem, tp.layout, guess.trajectory, guess.values)
+    for name, value in carry_over(guess.values).items():
+        if name in tp.layout:
+            tp.layout.set_initial(name, value)
+    tp.initialise_integrals()
+    label = problem.label
+    live = None if ctx.live is None else (lambda it, f, viol: ctx.live(f"{label} {method.name}", it, f, viol))
+    stages = list(getattr(guess, "stages", []))
+    res = solve(tp, live=live)
+    interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
+    stages.append(Stage(label, method.exact_spec(problem), start, res, 0.0 if reused else tp.build_time, reused,
+                        ctx.compile, warm))
+    ctx.notify(stages[-1])
+    for _ in range(ELASTIC_RAISES):  # an elastic row still violated: a local minimum of the penalty, not an optimum
+        if not (res.success and res.elastic_slack > ELASTIC_SLACK_TOL):
+            break
+        tp.elastic_scale *= ELASTIC_RAISE
+        res = solve(tp, res.x, live=live)
+        interrupt.check()
+        stages.append(Stage(label, stages[-1].method, StartKind.PREVIOUS, res, 0.0, True, ctx.compile, True,
+                            elastic_scale=tp.elastic_scale))
+        ctx.notify(stages[-1])
+    tp.elastic_scale = 1.0
+    traj = method.trajectory(problem, res.values)
+    report = verify(problem, traj, res.V_plus, res.impulse, factor=ctx.verify_factor)
+    return Outcome(problem, stages[-1].method, stages, traj, report, res.values)
+
+
+__all__ = ["SolveContext", "solve_stage", "WARM_START_OPTIONS", "COLD_START_OPTIONS"]

@@ -12,7 +12,6 @@ Each ``--robot LABEL=DIR`` names a directory holding ``gait_A_1.00.json`` and ``
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -20,23 +19,22 @@ from gaitopt.analysis.targets import PAPER_A, PAPER_B, GaitFeatures, gait_a_chec
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_text
 from gaitopt.provenance import provenance, repo_root
-from gaitopt.analysis.variants import get_value
-from gaitopt.robot.params import load_params
+from gaitopt.result import ResultFile
 
 DEFAULT = ["calibrated=results", "anthropometric=results/hydroid-anthropometric"]
 
 
-def _load(path: Path) -> dict | None:
+def _load(path: Path) -> ResultFile | None:
     if not path.is_file():
         return None
-    d = json.loads(path.read_text(encoding="utf-8"))
-    if d.get("status") != "optimal":
-        raise InputError(f"{path}: status {d.get('status')!r}, not a verified optimum")
-    return d
+    rf = ResultFile.load(path)
+    if rf.status.value != "optimal":
+        raise InputError(f"{path}: status {rf.status.value!r}, not a verified optimum")
+    return rf
 
 
-def robot_results(spec: str) -> tuple[str, dict, dict | None, float]:
-    """(label, gait A dict, gait B dict or None, hip spacing m) of a ``LABEL=DIR`` item."""
+def robot_results(spec: str) -> tuple[str, ResultFile, ResultFile | None, float]:
+    """(label, gait A result, gait B result or None, hip spacing m) of a ``LABEL=DIR`` item."""
     label, sep, d = spec.partition("=")
     if not sep or not label or not d:
         raise InputError(f"--robot expects LABEL=DIR, got {spec!r}")
@@ -46,18 +44,17 @@ def robot_results(spec: str) -> tuple[str, dict, dict | None, float]:
     a = _load(root / "gait_A_1.00.json")
     if a is None:
         raise InputError(f"--robot {spec}: no gait_A_1.00.json in {root}")
-    params = Path(a["model"]["params"])
-    spacing = get_value(load_params(params if params.is_absolute() else repo_root() / params), "pelvis.hip_spacing")
+    spacing = a.biped().hip_spacing
     b = _load(root / "gait_B_1.00.json")
-    if b is not None and b["model"]["params"] != a["model"]["params"]:
-        raise InputError(f"--robot {spec}: gait B was solved on {b['model']['params']}, gait A on {params}")
+    if b is not None and b.model.params != a.model.params:
+        raise InputError(f"--robot {spec}: gait B was solved on {b.model.params}, gait A on {a.model.params}")
     return label, a, b, spacing
 
 
-def _durations(d: dict | None) -> str:
+def _durations(d: ResultFile | None) -> str:
     if d is None:
         return "-"
-    t = d["durations"]
+    t = d.durations
     return f"{t['flat']:.3f} + {t['toe']:.3f}" if t.get("toe", 0) > 0 else f"{t['flat']:.3f}"
 
 
@@ -81,15 +78,15 @@ def table(robots: list[tuple[str, dict, dict | None, float]]) -> str:
         if d is None:
             cells[name] = dict.fromkeys(paper["paper A"], "-")
             continue
-        c = {"T": _durations(d), "step": f"{d['step_length']:.3f}", "width": f"{abs(d['step_width']):.3f}",
-             "J": f"{d['cost']:.1f}", "ratio": "", "toe": "", "twist": f"{d['twist_deg']:.1f}",
-             "impulse": f"{100 * d['vertical_impulse_share']:.1f} %"}
+        c = {"T": _durations(d), "step": f"{d.step_length:.3f}", "width": f"{abs(d.step_width):.3f}",
+             "J": f"{d.cost:.1f}", "ratio": "", "toe": "", "twist": f"{d.twist_deg:.1f}",
+             "impulse": f"{100 * d.vertical_impulse_share:.1f} %"}
         if len(v) == 2:
             checks = gait_a_checks(GaitFeatures.of_result(d, v[1]))
         else:
             a = v[2]
-            c["ratio"], c["toe"] = f"{d['cost'] / a['cost']:.3f}", f"{d['toe_angle_deg']:.1f}"
-            checks = gait_b_checks(d, float(a["cost"]))
+            c["ratio"], c["toe"] = f"{d.cost / a.cost:.3f}", f"{d.toe_angle_deg:.1f}"
+            checks = gait_b_checks(d, float(a.cost))
         c["met"] = f"{sum(checks.values())}/{len(checks)}: " + ", ".join(
             k + ("" if ok else " (not)") for k, ok in checks.items())
         cells[name] = c
@@ -115,7 +112,7 @@ def main(argv=None) -> int:
     print(text, end="")
     if a.out:
         prov = provenance()
-        sources = ", ".join(f"{lab}: {a['git_commit']}" for lab, a, _, _ in robots)
+        sources = ", ".join(f"{lab}: {a.provenance.get('git_commit')}" for lab, a, _, _ in robots)
         atomic_write_text(a.out, f"# Gaits A and B at 1 m/s: the paper against each robot\n\n"
                                  f"Written by `python scripts/compare_paper.py` (gaitopt {prov['gaitopt_version']}, "
                                  f"{prov['git_commit']}, {prov['created']}); results solved at {sources}.\n\n{text}")

@@ -19,7 +19,7 @@ import math
 import sys
 
 from gaitopt.problem import gait_a
-from gaitopt.solve.pipeline import solve_gait
+from gaitopt.solve.pipeline import Schedule, solve_gait
 
 
 def main(argv=None) -> int:
@@ -35,9 +35,9 @@ def main(argv=None) -> int:
                              margin=1e-3)
     prob.add_cost("smooth", lambda c: c.a[1:].T @ c.a[1:], weight=1e-3)
 
-    out = solve_gait(prob, nodes=args.nodes)
+    out = solve_gait(prob, Schedule(nodes=args.nodes))
     rep = out.report
-    print(f"status {out.status}; cost terms {out.final.result.cost_terms}")
+    print(f"status {out.status.value}; cost terms {out.final.result.cost_terms}")
     for name in ("trunk_pitch", "swing_height"):
         print(f"{name}: max violation {rep.violations[name].value:.2e} ({rep.violations[name].where})")
     return 0 if out.status == "optimal" else 1

@@ -7,7 +7,8 @@ active inequality constraints, and how T and the step move when re-solved at p +
 One solve at the base robot; each dJ*/dp then costs two transcriptions (no solve, see
 gaitopt/analysis/sensitivity.py); the ``--resolve`` parameters with the largest relative sensitivity
 are re-solved at p (1 +- frac), warm-started from the base optimum (the same local minimum, followed).
-Prints tables; ``--csv`` also writes the sensitivities as a tidy CSV (one row per parameter).
+Prints tables; ``--csv`` also writes the sensitivities as a tidy CSV (one row per parameter). The
+parameters and their table live in gaitopt/analysis/parameters.py.
 """
 
 from __future__ import annotations
@@ -19,34 +20,15 @@ import sys
 import tempfile
 import time
 
-from gaitopt.analysis.sensitivity import Parameter, active_inequalities, base_point, envelope_derivative
+from gaitopt.analysis.parameters import PARAMETERS, fixed_step, parameter
+from gaitopt.analysis.sensitivity import active_inequalities, base_point, envelope_derivative
 from gaitopt.analysis.targets import GaitFeatures
 from gaitopt.analysis.variants import variant_biped
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_text
 from gaitopt.problem.gait import gait_a
 from gaitopt.robot.model import default_params_path, load_biped
-from gaitopt.solve.pipeline import solve_gait
-
-P = Parameter.of
-#: The unknown parameters of the reconstruction (issue 7). Not here: total mass, mu, the stance ankle's
-#: torque limits and the toe range (the paper's); the trunk mass (it compensates the leg masses).
-PARAMETERS = (
-    [P(f"bodies.{b}.mass", "kg") for b in ("foot", "shank", "thigh")]
-    + [P(f"bodies.{b}.com_fraction") for b in ("shank", "thigh", "trunk")]
-    + [P(f"bodies.{b}.gyration_transverse") for b in ("foot", "shank", "thigh", "trunk")]
-    + [P(f"bodies.{b}.gyration_longitudinal") for b in ("foot", "shank", "thigh", "trunk")]
-    + [P(f"segments.{s}_length", "m") for s in ("shank", "thigh", "trunk")]
-    + [P(f"foot.{k}", "m") for k in ("length", "width", "ankle_height", "ankle_to_heel")]
-    + [P("pelvis.hip_spacing", "m")]
-    + [Parameter.symmetric_range(j) for j in ("hip_roll", "hip_yaw", "ankle_twist", "ankle_roll")]
-    + [P("joints.knee.lower", "rad"), P("joints.knee.upper", "rad"), P("joints.hip_pitch.lower", "rad"), P("joints.hip_pitch.upper", "rad"),
-       P("joints.ankle_pitch.lower", "rad"), P("joints.ankle_pitch.upper", "rad")]
-    + [P(f"joints.{j}.velocity", "rad/s") for j in ("ankle_twist", "ankle_roll", "ankle_pitch", "knee",
-                                                     "hip_pitch", "hip_roll", "hip_yaw")]
-    + [P(f"joints.{j}.torque", "N.m") for j in ("knee", "hip_pitch", "hip_roll", "hip_yaw")]
-)
-
+from gaitopt.solve.pipeline import Schedule, solve_gait
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -75,24 +57,19 @@ def main(argv=None) -> int:
         return 2
 
 
-ALL_VELOCITY = Parameter("joints.all.velocity", "rad/s",
-                         tuple((f"joints.{j}.velocity", 1.0) for j in ("ankle_twist", "ankle_roll", "ankle_pitch",
-                                                                     "knee", "hip_pitch", "hip_roll", "hip_yaw")))
-
-
 def scan(a, base, make, out, f0) -> int:
     """Re-solve at each value of one parameter, by continuation; print the features of each optimum."""
     name, values = a.scan[0], [float(v) for v in a.scan[1:]]
-    by_name = {p.name: p for p in PARAMETERS + [ALL_VELOCITY]}
-    if name not in by_name:
-        raise InputError(f"unknown parameter {name!r} for --scan")
-    par = by_name[name]
+    try:
+        par = parameter(name)
+    except KeyError:
+        raise InputError(f"unknown parameter {name!r} for --scan") from None
     print(f"\nscan of {name} (continuation):\n  base {'':<31s} {f0.line()}")
     guess = out
     with tempfile.TemporaryDirectory() as d:
         for i, v in enumerate(values):
             b = variant_biped(base, par.changes(v), d, tag=f"scan{i}")
-            o = solve_gait(make(b), nodes=a.nodes, guess=guess)
+            o = solve_gait(make(b), Schedule(nodes=a.nodes), guess=guess)
             f = GaitFeatures.of(o)
             why = "" if o.status == "optimal" else f"  failed: {', '.join(o.report.failed()) or o.final.result.status}"
             print(f"  {name + ' = ' + format(v, '.4g'):<36s} {f.line()}{why}", flush=True)
@@ -109,16 +86,16 @@ def run(a) -> int:
         return gait_a(a.speed, biped=b)
 
     t0 = time.perf_counter()
+    schedule = Schedule(nodes=a.nodes)
     if a.guess is not None:
-        from gaitopt.solve.warm import load_result
+        from gaitopt.result import ResultFile
 
-        out = solve_gait(make(biped), nodes=a.nodes, guess=load_result(a.guess))
+        problem = make(biped)
+        out = solve_gait(problem, schedule, guess=ResultFile.load(a.guess, biped=biped).warm_start(problem.dyn))
     elif a.start == "paper-step":
-        fixed = make(biped)
-        fixed.add_event_constraint("paper_step", lambda e: e.position("sw_toe")[0], lb=0.39, ub=0.39, scale=0.01)
-        out = solve_gait(make(biped), nodes=a.nodes, guess=solve_gait(fixed, nodes=a.nodes))
+        out = solve_gait(make(biped), schedule, guess=solve_gait(fixed_step(make(biped)), schedule))
     else:
-        out = solve_gait(make(biped), nodes=a.nodes)
+        out = solve_gait(make(biped), schedule)
     f0 = GaitFeatures.of(out)
     print(f"base: {base}, gait A at {a.speed} m/s, N = {a.nodes} ({time.perf_counter() - t0:.1f} s)")
     print(f"  {f0.line()}  J_NLP {out.final.result.cost:.2f}")
@@ -138,7 +115,7 @@ def run(a) -> int:
     for name, v in out.report.violations.items():
         print(f"  {name:<20s} {v.value:9.2e}  at {v.where}")
 
-    chosen = [p for p in PARAMETERS if a.only is None or p.name in a.only]
+    chosen = [p for p in PARAMETERS if a.only is None or p.name in a.only]  # the library's table
     rows = []
     print(f"\n{'parameter':<36s} {'value':>9s} {'unit':<6s} {'dJ*/dp':>12s} {'(p/J) dJ/dp':>12s}")
     for par in chosen:
@@ -161,7 +138,7 @@ def run(a) -> int:
                 except InputError as e:
                     print(f"  {par.name} = {v:.4g}: {e}")
                     continue
-                o = solve_gait(make(b), nodes=a.nodes, guess=out)
+                o = solve_gait(make(b), schedule, guess=out)
                 f = GaitFeatures.of(o)
                 print(f"  {par.name + ' = ' + format(v, '.4g'):<36s} {f.line()}", flush=True)
                 r[f"J_{'minus' if sign < 0 else 'plus'}"] = f.J

@@ -10,7 +10,7 @@ from gaitopt.analysis.variants import variant_biped
 from gaitopt.problem.gait import gait_a
 from gaitopt.provenance import problems_dir
 from gaitopt.robot.model import load_biped
-from gaitopt.solve.pipeline import solve_gait
+from gaitopt.solve.pipeline import Schedule, solve_gait
 
 NODES = 8
 #: the anthropometric robot: its cold solve at N = 8 converges in about 250 iterations; the numbers
@@ -25,8 +25,8 @@ def make(biped):
 @pytest.fixture(scope="module")
 def solved():
     biped = load_biped(BASE)
-    out = solve_gait(make(biped), nodes=NODES)
-    assert out.status == "optimal"
+    out = solve_gait(make(biped), Schedule(nodes=NODES))
+    assert out.status.value == "optimal"
     return biped, out, base_point(out, make, biped)
 
 
@@ -50,7 +50,7 @@ def test_envelope_agrees_with_resolved_optima(solved, parameter, tmp_path):
     J = []
     for sign in (1.0, -1.0):
         b = variant_biped(BASE, parameter.changes(p + sign * h), tmp_path, tag=f"s{sign:+.0f}")
-        o = solve_gait(make(b), nodes=NODES, guess=out)
+        o = solve_gait(make(b), Schedule(nodes=NODES), guess=out)
         assert o.final.result.success
         J.append(o.final.result.cost)
     fd = (J[0] - J[1]) / (2 * h)

@@ -1,6 +1,7 @@
 """Tests for gaitopt.analysis.targets: the gait A target bands and the distance to them."""
 
 import math
+from types import SimpleNamespace
 
 import pytest
 
@@ -42,10 +43,10 @@ def test_band_edges_and_failed_solves():
 
 
 def paper_b(**kw):
-    r = dict(status="optimal", cost=3356.6, durations={"flat": 0.18, "toe": 0.24}, step_length=0.42,
-             toe_angle_deg=36.9)
+    """The figures of a gait B result (the attributes gait_b_checks reads of a ResultFile)."""
+    r = dict(cost=3356.6, durations={"flat": 0.18, "toe": 0.24}, step_length=0.42, toe_angle_deg=36.9)
     r.update(kw)
-    return r
+    return SimpleNamespace(**r)
 
 
 def test_the_paper_gait_b_meets_every_target():
@@ -68,7 +69,10 @@ def test_gait_b_cost_ratio_band():
 
 
 def test_features_of_a_result_file():
-    r = {"status": "optimal", "cost": 577.0, "durations": {"flat": 0.3, "toe": 0.0}, "step_length": 0.3,
-         "step_width": -0.23, "twist_deg": 1.0, "vertical_impulse_share": 0.2}
+    from gaitopt.provenance import repo_root
+    from gaitopt.result import ResultFile
+
+    r = ResultFile.load(repo_root() / "results" / "hydroid-anthropometric" / "gait_A_1.00.json")
     f = GaitFeatures.of_result(r, 0.16)
-    assert (f.J, f.T, f.width, f.impulse_share, f.hip_spacing) == (577.0, 0.3, 0.23, 0.2, 0.16)
+    assert (f.status, f.J, f.T, f.width, f.impulse_share, f.hip_spacing) == (
+        "optimal", r.cost, r.durations["flat"], abs(r.step_width), r.vertical_impulse_share, 0.16)

@@ -1,6 +1,7 @@
 """Gait A end to end on a coarse mesh: converges, verifies independently, and is physically coherent.
 
-One solve (spline then dt warm-started, N = 10) is shared by the tests of this module (~60 s).
+One solve (the default schedule at N = 10: two cold starts at N = 8, then N = 10; in two worker
+processes) is shared by the tests of this module.
 """
 
 import json
@@ -9,29 +10,35 @@ import numpy as np
 import pytest
 
 from gaitopt.problem import gait_a
-from gaitopt.solve.pipeline import solve_gait
-from gaitopt.solve.result import outcome_to_dict
+from gaitopt.result import ResultFile
+from gaitopt.solve.pipeline import COLD_DT_NODES, Schedule, solve_gait
+from gaitopt.solve.stage import SolveContext
 
 NODES = 10
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return solve_gait(gait_a(1.0), method="dt", nodes=NODES)
+    ctx = SolveContext(workers=2)
+    try:
+        return solve_gait(gait_a(1.0), Schedule(nodes=NODES, refine=0), context=ctx)
+    finally:
+        ctx.close()
 
 
 @pytest.fixture(scope="module")
 def result(outcome):
-    return outcome_to_dict(outcome)
+    return ResultFile.from_outcome(outcome).to_dict()
 
 
 def test_converges_and_verifies(outcome, result):
-    assert [s.method for s in outcome.stages] == ["spline", "dt"]
-    assert [s.warm for s in outcome.stages] == [False, True]
-    assert all(s.result.success for s in outcome.stages), [s.result.status for s in outcome.stages]
+    assert [(s.method.name, s.nodes, s.warm) for s in outcome.stages] == [
+        ("dt", COLD_DT_NODES, False), ("dt", COLD_DT_NODES, False), ("dt", NODES, True)]
+    assert outcome.final.result.success, [s.result.status for s in outcome.stages]
     assert outcome.report.passed, outcome.report.summary()
     assert result["status"] == "optimal"
     assert result["max_violation"] <= 1e-6
+    assert outcome.final.result.elastic_slack <= 1e-6  # the elastic rear takeoff holds: an exact penalty
 
 
 def test_mean_vertical_force_is_the_weight(outcome, result):
@@ -43,9 +50,9 @@ def test_mean_vertical_force_is_the_weight(outcome, result):
     assert total == pytest.approx(mg * T, rel=1e-3)
 
 
-def test_transcription_costs_no_more_than_the_spline(outcome):
-    spline, dt = outcome.stages
-    assert dt.result.cost <= spline.result.cost * (1 + 1e-9)
+def test_finer_mesh_costs_about_the_coarse_optimum(outcome):
+    kept = min((s for s in outcome.stages[:2] if s.result.success), key=lambda s: s.result.cost)
+    assert outcome.final.result.cost == pytest.approx(kept.result.cost, rel=0.05)
 
 
 def test_cost_recomputed_by_pinocchio_matches_the_optimiser(result):
@@ -74,12 +81,12 @@ def test_result_is_json_serialisable(result, tmp_path):
 
     p = atomic_write_json(tmp_path / "a.json", result)
     d = json.loads(p.read_text())
-    for key in ("gait", "speed", "method", "status", "cost", "step_length", "step_width", "durations", "twist_deg",
-                "toe_angle_deg", "mean_vertical_grf", "max_violation", "solver", "trajectory", "impact", "model",
-                "gaitopt_version", "git_commit", "created"):
+    for key in ("schema_version", "gait", "speed", "spec", "mesh", "method", "status", "cost", "step_length",
+                "step_width", "durations", "twist_deg", "toe_angle_deg", "mean_vertical_grf", "max_violation", "solver",
+                "trajectory", "impact", "model", "gaitopt_version", "git_commit", "created"):
         assert key in d, key
     n = len(d["trajectory"]["t"])
     assert n == 4 * NODES + 1
-    assert np.asarray(d["trajectory"]["q"]).shape == (n, 15)
+    assert np.asarray(d["trajectory"]["q"]).shape == (n, len(d["model"]["joint_names"]))
     assert np.asarray(d["trajectory"]["ground_wrench"]).shape == (n, 6)
     assert {"iterations", "wall_time_s", "build_time_s"} <= set(d["solver"])

@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 
 from gaitopt.problem import gait_b
-from gaitopt.solve.pipeline import solve_gait
-from gaitopt.solve.result import outcome_to_dict
+from gaitopt.result import ResultFile
+from gaitopt.solve.outcome import StartKind
+from gaitopt.solve.pipeline import Schedule, solve_gait
+from gaitopt.solve.stage import SolveContext
+from gaitopt.transcription.blocks import IMPULSE, V_PLUS
 from gaitopt.verify.underactuated import toe_drift
 
 NODES = 8
@@ -18,23 +21,29 @@ NODES = 8
 
 @pytest.fixture(scope="module")
 def outcome_b():
-    return solve_gait(gait_b(1.0), method="dt", nodes=NODES)
+    ctx = SolveContext(workers=2)
+    try:
+        return solve_gait(gait_b(1.0), Schedule(nodes=NODES), context=ctx)
+    finally:
+        ctx.close()
 
 
 @pytest.fixture(scope="module")
 def outcome_free(outcome_b):
     return solve_gait(gait_b(1.0, impactless=True, biped=outcome_b.problem.biped, dyn=outcome_b.problem.dyn),
-                      method="dt", nodes=NODES, guess=outcome_b)
+                      Schedule(nodes=NODES), guess=outcome_b)
 
 
 def test_gait_b_converges_and_verifies(outcome_b):
     out = outcome_b
-    # gait B starts from gait A's optimum (its spline, then dt), retimed with the heel rising
-    assert [(s.gait, s.method) for s in out.stages] == [("A", "spline"), ("A", "dt"), ("B", "dt")]
+    # gait B starts from gait A's optimum (two cold starts), retimed with the heel rising
+    assert [(s.gait, s.start) for s in out.stages[:3]] == [("A", StartKind.FIRST_GUESS)] * 2 + [
+        ("B", StartKind.OTHER_GAIT)]
+    assert all(s.gait == "B" for s in out.stages[2:])
     assert out.final.warm and out.final.result.success, out.final.result.status
     assert out.report.passed, out.report.summary()
     assert out.status == "optimal"
-    r = outcome_to_dict(out)
+    r = ResultFile.from_outcome(out).to_dict()
     assert r["durations"]["flat"] > 0 and r["durations"]["toe"] > 0
     assert set(r["trajectory"]["phase"]) == {"flat", "toe"}
     assert 5.0 - 1e-6 <= r["toe_angle_deg"] <= 45.0 + 1e-6
@@ -73,9 +82,9 @@ def test_impactless_problem(outcome_b):
     assert not {"rear_takeoff", "landing_approach", "impulse"} & set(free.events.names())
     back = with_impact(free)
     assert set(back.events.names()) == set(outcome_b.problem.events.names())
-    assert back.options["impactless"] is False and free.options["impactless"] is True
+    assert back.spec.impactless is False and free.spec.impactless is True
     v = outcome_b.values
-    rep = verify(free, outcome_b.trajectory, v["impact.V_plus"].ravel(), v["impact.impulse"].ravel())
+    rep = verify(free, outcome_b.trajectory, v[V_PLUS].ravel(), v[IMPULSE].ravel())
     assert "landing_at_rest" in rep.failed()
     assert rep.violations["landing_at_rest"].value > 1.0  # more than 1 cm/s or 0.01 rad/s
 
@@ -88,4 +97,4 @@ def test_impactless_variant(outcome_b, outcome_free):
     assert np.max(np.abs(imp[:3])) <= 1e-6 * mg * out.trajectory.T  # no impulse (Pinocchio's impact map)
     # no impulse: at least as costly as gait B, else B's solve found a worse local minimum
     assert out.report.cost >= outcome_b.report.cost * (1 - 1e-3)
-    assert outcome_to_dict(out)["options"]["impactless"] is True
+    assert ResultFile.from_outcome(out).spec.impactless is True

@@ -78,11 +78,12 @@ SOLVE_IN_LIBRARY = """
 import sys
 from gaitopt.interrupt import Interrupted, handle_signals
 from gaitopt.problem import gait_a
-from gaitopt.solve.pipeline import solve_gait
+from gaitopt.solve.pipeline import Schedule, solve_gait
+from gaitopt.solve.stage import SolveContext
 
 with handle_signals():  # as gaitopt.cli.main does for every subcommand (gaitopt sweep too)
-    try:
-        solve_gait(gait_a(1.0), nodes=4, ipopt_options={"ipopt.print_level": 5})  # no progress callback
+    try:  # no progress callback
+        solve_gait(gait_a(1.0), Schedule(nodes=4, starts=1), context=SolveContext(ipopt_options={"ipopt.print_level": 5}))
     except Interrupted as e:
         print("raised", e.exit_status, flush=True)
         sys.exit(e.exit_status)
@@ -148,7 +149,7 @@ def limits():
 @pytest.mark.parametrize("key, index, value, shown", [
     ("tau", (3, 7), np.inf, "inf"),
     ("q", (0, 2), np.nan, "nan"),
-    ("zmp", (4, 1), np.nan, "nan"),
+    ("zmp", (4, 1), np.inf, "inf"),  # NaN is allowed there: the ZMP of a vanishing vertical force
     ("ground_wrench", (2, 5), -np.inf, "-inf"),
     ("t", (6,), np.nan, None),
     ("tau", (1, 1), 1e300, "1e+300"),
@@ -327,7 +328,7 @@ def test_nodes_bound(tmp_path, capsys, no_solve):
     assert cli.main(["solve", "--speed", "1.0", "--nodes", "100000", "--out", str(out)]) == 2
     from gaitopt.solve.cli import MAX_NODES
 
-    assert f"between 4 and {MAX_NODES}" in _one_line_error(capsys)
+    assert f"--nodes must be 4 to {MAX_NODES}" in _one_line_error(capsys)
     with pytest.raises(AssertionError, match="the solve started"):  # the bound itself is accepted
         cli.main(["solve", "--speed", "1.0", "--nodes", str(MAX_NODES), "--out", str(out)])
     assert list(tmp_path.iterdir()) == []
@@ -393,11 +394,14 @@ def test_failed_write_removes_its_temp_file(tmp_path, monkeypatch):
     (["model", "--robot"], "--robot"),
     (["no-such-command"], "invalid choice"),
 ])
-def test_usage_errors_are_one_line(capsys, argv, needle):
-    """Before: five lines of usage."""
-    with pytest.raises(SystemExit) as exc:
-        cli.main(argv)
-    assert exc.value.code == 2
+def test_usage_errors_are_one_line(capsys, argv, needle, no_solve):
+    """Before: five lines of usage. (argparse's errors raise SystemExit(2); the options parsed by gaitopt
+    itself return 2.)"""
+    try:
+        code = cli.main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2
     assert needle in _one_line_error(capsys)
 
 

@@ -32,7 +32,12 @@ def gait_b_from_a(toe_deg: float = 30.0, impactless: bool = False) -> dict:
     tr.update(q=q.tolist(), zmp=zmp.tolist(), phase=["flat"] * h + ["toe"] * (n - h))
     t_flat = 0.5 * (t[h - 1] + t[h])
     doc.update(gait="B", toe_angle_deg=toe_deg, durations={"flat": t_flat, "toe": t[-1] - t_flat})
-    doc["options"]["impactless"] = impactless
+    if "spec" in doc:  # a version-2 result file
+        doc["spec"].update(gait="B", impactless=impactless, toe_angle_range=[5.0, 45.0])
+        doc["label"] = "B-impactless" if impactless else "B"
+        doc["mesh"] = {"name": "dt", "nodes": 10, "grade": 0, "mesh": {"flat": [0.1] * 10, "toe": [0.1] * 10}}
+    else:
+        doc["options"]["impactless"] = impactless
     return doc
 
 

@@ -85,7 +85,7 @@ def test_overlay_missing_second_file(tmp_path, capsys):
 @pytest.mark.parametrize("mutate, needle", [
     (lambda tr: tr.update(tau=np.zeros((len(tr["t"]), 14)).tolist()), "'trajectory.tau' has shape"),
     (lambda tr: tr["q"][5].__setitem__(3, float("inf")), "trajectory.q[5, 3]"),
-    (lambda tr: tr["zmp"][0].__setitem__(1, float("nan")), "trajectory.zmp[0, 1]"),
+    (lambda tr: tr["zmp"][0].__setitem__(1, 1e300), "trajectory.zmp[0, 1]"),  # NaN is fine: f_z = 0
 ])
 def test_overlay_bad_second_file(tmp_path, capsys, mutate, needle):
     a = write(tmp_path / "a.json", json.loads(GAIT_A.read_text()))

@@ -54,14 +54,15 @@ def synthetic_result(limits, n=41, T=0.5, t_flat=0.35):
                     np.where(toe, 0.0, 0.012 * np.sin(2 * np.pi * s))], axis=1)
     wrench = np.stack([fx, fy, fz, zmp[:, 1] * fz, -zmp[:, 0] * fz, np.zeros(n)], axis=1)
     return {
-        "gait": "B", "speed": 1.0, "method": "synthetic", "status": "Solve_Succeeded", "cost": 7090.0,
+        "gait": "B", "speed": 1.0, "method": "dt", "status": "optimal", "cost": 7090.0,
         "step_length": 0.5, "step_width": 0.16, "durations": {"flat": t_flat, "toe": T - t_flat},
         "twist_deg": 6.5, "toe_angle_deg": float(np.degrees(q[-1, 0])), "mean_vertical_grf": float(fz.mean()),
         "max_violation": 0.0, "solver": {},
         "trajectory": {"t": t, "phase": ["toe" if x else "flat" for x in toe], "q": q, "v": v, "a": a,
                        "tau": tau, "ground_wrench": wrench, "zmp": zmp},
         "impact": {"impulse": np.zeros(6), "v_minus": np.zeros(15), "v_plus": np.zeros(15)},
-        "model": {"urdf": URDF, "joint_names": list(JOINT_NAMES)},
+        "model": {"urdf": URDF, "params": URDF.replace(".urdf", ".toml"), "joint_names": list(JOINT_NAMES),
+                  "mass": 40.75},
         "gaitopt_version": "test", "git_commit": "unknown", "created": "2024-01-01T00:00:00+00:00",
     }
 
@@ -158,10 +159,11 @@ def test_phase_boundary_uses_flat_duration(tmp_path, limits):
     res = load_result(write_result(tmp_path / "r.json", synthetic_result(limits, n=41, T=0.5, t_flat=0.34)))
     assert res.phase_boundaries() == [pytest.approx(0.34)]
     doc = synthetic_result(limits, n=5)
-    doc["durations"] = {}
+    doc["durations"] = {}  # not stored: taken from the samples, the boundary at the last flat sample
     doc["trajectory"]["phase"] = ["flat", "flat", "toe", "toe", "toe"]
     res = load_result(write_result(tmp_path / "s.json", doc))
-    assert res.phase_boundaries() == [pytest.approx(0.1875)]
+    assert res.durations == {"flat": pytest.approx(0.125), "toe": pytest.approx(0.25)}
+    assert res.phase_boundaries() == [pytest.approx(0.125)]
     with pytest.raises(InputError):
         load_result(tmp_path / "missing.json")
 

@@ -1,10 +1,15 @@
 """Tests for scripts/compare_paper.py: the table of the paper's gaits against each robot's committed
 optima (no solve), and its one-line errors."""
 
-import json
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
+from gaitopt.provenance import repo_root
+from gaitopt.result import ResultFile
+
+BASE = repo_root() / "results" / "hydroid-anthropometric"
 
 
 @pytest.fixture(scope="module")
@@ -12,15 +17,30 @@ def compare(script):
     return script("compare_paper")
 
 
-def result(cost, flat, toe=0.0, params="problems/hydroid/hydroid.toml"):
-    return {"status": "optimal", "cost": cost, "durations": {"flat": flat, "toe": toe}, "step_length": flat + toe,
-            "step_width": -0.2, "twist_deg": 6.0, "toe_angle_deg": 36.0 if toe else 0.0,
-            "vertical_impulse_share": 0.01, "model": {"params": params}, "git_commit": "abc"}
+def result(cost, flat, toe=0.0, params=None, status="optimal"):
+    """A valid result file with the given figures: the committed gait A or B result, its times scaled so
+    that the phases last ``flat`` and ``toe`` s."""
+    rf = ResultFile.load(BASE / ("gait_B_1.00.json" if toe else "gait_A_1.00.json"))
+    tr = rf.trajectory
+    old = rf.durations
+    t0 = float(tr.t[0])
+    split = t0 + old["flat"]
+    t = np.where(tr.t <= split, t0 + (tr.t - t0) * flat / old["flat"],
+                 t0 + flat + (tr.t - split) * (toe / old["toe"] if toe else 0.0))
+    model = rf.model if params is None else replace(rf.model, params=params)
+    return replace(rf, cost=cost, durations={"flat": flat, "toe": toe}, step_length=flat + toe, step_width=-0.2,
+                   twist_deg=6.0, toe_angle_deg=36.0 if toe else 0.0, vertical_impulse_share=0.01, model=model,
+                   trajectory=replace(tr, t=t), status=type(rf.status)(status))
+
+
+def write(path, rf):
+    rf.save(path)
+    return path
 
 
 def test_table_has_the_paper_and_each_robot(compare, tmp_path, capsys):
-    (tmp_path / "gait_A_1.00.json").write_text(json.dumps(result(7000.0, 0.39)))
-    (tmp_path / "gait_B_1.00.json").write_text(json.dumps(result(3300.0, 0.18, 0.24)))
+    write(tmp_path / "gait_A_1.00.json", result(7000.0, 0.39))
+    write(tmp_path / "gait_B_1.00.json", result(3300.0, 0.18, 0.24))
     out = tmp_path / "cmp.md"
     assert compare.main(["--robot", f"mine={tmp_path}", "--out", str(out)]) == 0
     text = out.read_text()
@@ -33,10 +53,10 @@ def test_table_has_the_paper_and_each_robot(compare, tmp_path, capsys):
 
 @pytest.mark.parametrize("make,needle", [
     (lambda d: None, "no gait_A_1.00.json"),
-    (lambda d: (d / "gait_A_1.00.json").write_text(json.dumps({**result(1.0, 0.4), "status": "verification_failed"})),
+    (lambda d: write(d / "gait_A_1.00.json", result(1.0, 0.4, status="verification_failed")),
      "not a verified optimum"),
-    (lambda d: [(d / "gait_A_1.00.json").write_text(json.dumps(result(1.0, 0.4))),
-                (d / "gait_B_1.00.json").write_text(json.dumps(result(1.0, 0.2, 0.2, params="other.toml")))],
+    (lambda d: [write(d / "gait_A_1.00.json", result(1.0, 0.4)),
+                write(d / "gait_B_1.00.json", result(1.0, 0.2, 0.2, params="other.toml"))],
      "gait B was solved on other.toml"),
 ])
 def test_bad_input_exits_2_with_one_line(compare, tmp_path, capsys, make, needle):

@@ -15,8 +15,8 @@ BAD = [
     (["--gait", "A", "--speed", "fast"], "--speed"),
     (["--gait", "A", "--speed", "1.0", "--nodes", "3"], "--nodes"),
     (["--gait", "A", "--speed", "1.0", "--method", "magic"], "unknown method"),
-    (["--gait", "A", "--speed", "1.0", "--clearance", "-0.01"], "--clearance"),
-    (["--gait", "A", "--speed", "1.0", "--max-step-width", "-0.1"], "--max-step-width"),
+    (["--gait", "A", "--speed", "1.0", "--clearance", "-0.01"], "clearance"),
+    (["--gait", "A", "--speed", "1.0", "--max-step-width", "-0.1"], "max step width"),
     (["--gait", "A", "--speed", "1.0", "--max-step-width", "nan"], "--max-step-width"),
     (["--gait", "Z", "--impactless", "--speed", "1.0"], "unknown gait"),
     (["--gait", "B", "--speed", "1.0", "--toe-angle-range", "5:95"], "--toe-angle-range"),
@@ -27,7 +27,7 @@ BAD = [
     (["--gait", "A", "--speed", "1.0", "--starts", "two"], "--starts"),
     (["--gait", "A", "--speed", "1.0", "--refine", "-1"], "--refine"),
     (["--gait", "A", "--speed", "1.0", "--grade", "5"], "--grade"),
-    (["--gait", "A", "--speed", "1.0", "--guess", "no/such/result.json"], "warm-start file not found"),
+    (["--gait", "A", "--speed", "1.0", "--guess", "no/such/result.json"], "result file not found"),
     (["--gait", "A", "--speed", "1.0", "--guess", "results/gait_B_1.00.json"], "phases"),
 ]
 

@@ -1,5 +1,6 @@
-"""Warm starts from a saved result (gaitopt.solve.warm): the interpolant, the recomputed impact values,
-and a solve started from the committed gait A result at a neighbouring speed (one dt stage, N = 6)."""
+"""Warm starts (gaitopt.solve.warm): the interpolant of a saved result, the recomputed impact values,
+retiming, and a solve started from the committed gait A result of the anthropometric robot at a
+neighbouring speed (one dt stage, N = 8)."""
 
 import json
 from pathlib import Path
@@ -8,9 +9,11 @@ import numpy as np
 import pytest
 
 from gaitopt.errors import InputError
-from gaitopt.solve.warm import from_outcome, hermite_sampler, load_result, retimed
+from gaitopt.result import ResultFile
+from gaitopt.solve.warm import from_outcome, hermite_sampler, retimed
+from gaitopt.transcription.blocks import IMPULSE, V_PLUS
 
-RESULT = Path(__file__).resolve().parent.parent / "results" / "gait_A_1.00.json"
+RESULT = Path(__file__).resolve().parent.parent / "results" / "hydroid-anthropometric" / "gait_A_1.00.json"
 
 
 @pytest.fixture(scope="module")
@@ -19,8 +22,15 @@ def saved():
 
 
 @pytest.fixture(scope="module")
-def guess():
-    return load_result(RESULT)
+def problem():
+    from gaitopt.problem import gait_a
+
+    return gait_a(1.05)  # the suite's default robot: the anthropometric one (tests/conftest.py)
+
+
+@pytest.fixture(scope="module")
+def guess(problem):
+    return ResultFile.load(RESULT, biped=problem.biped).warm_start(problem.dyn)
 
 
 def test_sampler_is_exact_for_a_cubic_and_takes_the_later_of_duplicate_times():
@@ -47,12 +57,12 @@ def test_load_result_reproduces_the_stored_samples(saved, guess):
     for got, key in ((q, "q"), (v, "v"), (a, "a")):
         assert np.max(np.abs(got[keep] - np.asarray(tr[key])[keep])) < 1e-12
     assert guess.trajectory.durations == pytest.approx({"flat": saved["durations"]["flat"]}, abs=1e-12)
-    assert guess.gait == "A" and guess.speed == 1.0 and guess.cost == saved["cost"]
+    assert guess.label == "A" and guess.speed == 1.0 and guess.cost == saved["cost"]
 
 
-def test_impact_values_recomputed_match_the_stored_impulse(saved, guess):
-    assert guess.values["impact.V_plus"].shape == (20, 1)
-    assert np.max(np.abs(guess.values["impact.impulse"].ravel() - np.asarray(saved["impact"]["impulse"]))) < 1e-9
+def test_impact_values_recomputed_match_the_stored_impulse(saved, guess, problem):
+    assert guess.values[V_PLUS].shape == (problem.biped.dims.nv_float, 1)
+    assert np.max(np.abs(guess.values[IMPULSE].ravel() - np.asarray(saved["impact"]["impulse"]))) < 1e-9
 
 
 def test_retimed_keeps_the_motion(guess):
@@ -65,27 +75,23 @@ def test_retimed_keeps_the_motion(guess):
         retimed(guess, {"flat": 0.5, "toe": 0.2})
 
 
-def test_load_result_errors(tmp_path):
-    with pytest.raises(InputError, match="not found"):
-        load_result(tmp_path / "missing.json")
-    (tmp_path / "bad.json").write_text('{"gait": "A"}')
-    with pytest.raises(InputError, match="not a gaitopt result"):
-        load_result(tmp_path / "bad.json")
-    (tmp_path / "junk.json").write_text("{")
-    with pytest.raises(InputError, match="cannot read"):
-        load_result(tmp_path / "junk.json")
+def test_a_result_file_without_a_trajectory_is_no_warm_start(problem, tmp_path):
+    from gaitopt.problem.spec import GaitSpec
+    from gaitopt.result.file import ModelInfo
+
+    rf = ResultFile.error_point(GaitSpec("A", 1.0), ModelInfo("x.urdf", "x.toml", problem.biped.joint_names, 40.0), "e")
+    with pytest.raises(InputError, match="no trajectory"):
+        rf.warm_start(problem.dyn)
 
 
-def test_solve_from_a_saved_result_at_another_speed(guess):
-    from gaitopt.problem import gait_a
-    from gaitopt.solve.pipeline import solve_gait
+def test_solve_from_a_saved_result_at_another_speed(guess, problem):
+    from gaitopt.solve.pipeline import Schedule, solve_gait
+    from gaitopt.solve.stage import SolveContext
 
     seen = []
-    # N = 8: from the committed optimum (the 0.327 m step since 7f561fc) N = 6 broke the lateral ZMP
-    # between its points (verification_failed, 4.5e-2 of m g L_p); N = 8 verifies in 49 iterations
-    out = solve_gait(gait_a(1.05), nodes=8, guess=guess, progress=seen.append)
-    assert [s.method for s in out.stages] == ["dt"] and out.stages[0].warm and seen == out.stages
-    assert out.status == "optimal", out.report.summary()
+    out = solve_gait(problem, Schedule(nodes=8, refine=0), guess=guess, context=SolveContext(progress=seen.append))
+    assert [s.method.name for s in out.stages] == ["dt"] and out.stages[0].warm and seen == out.stages
+    assert out.status.value == "optimal", out.report.summary()
     assert out.trajectory.T == pytest.approx(out.report.step_length / 1.05, rel=1e-6)  # d = v T
     w = from_outcome(out)
-    assert w.speed == 1.05 and w.cost == out.report.cost and set(w.values) >= {"impact.V_plus", "impact.impulse"}
+    assert w.speed == 1.05 and w.cost == out.report.cost and set(w.values) >= {V_PLUS, IMPULSE}

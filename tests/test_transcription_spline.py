@@ -22,9 +22,9 @@ NODES = 5
 
 @pytest.fixture(scope="module")
 def outcome():
-    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.solve.pipeline import Schedule, solve_gait
 
-    return solve_gait(gait_b(1.0), method="spline", nodes=NODES)
+    return solve_gait(gait_b(1.0), Schedule(method="spline", nodes=NODES))
 
 
 def _numeric(values):
@@ -110,7 +110,7 @@ def test_toe_options_and_layouts():
 
 # --- on the coarse optimum ------------------------------------------------------------------------
 def test_time_law_spline_converges_and_verifies(outcome):
-    assert [(s.gait, s.method) for s in outcome.stages] == [("A", "spline"), ("B", "spline")]
+    assert [(s.gait, s.method.name) for s in outcome.stages] == [("A", "spline"), ("B", "spline")]
     assert outcome.final.result.success, outcome.final.result.status
     assert outcome.report.passed, outcome.report.summary()
     T = outcome.trajectory.durations

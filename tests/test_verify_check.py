@@ -40,7 +40,7 @@ def report(problem, guess):
 
 def _fresh(problem, phases=(FLAT,)):
     """A new problem on the same model (terms can be added without touching the shared fixture)."""
-    return single_support_step("A", problem.biped, problem.dyn, problem.speed, phases)
+    return single_support_step("B" if len(phases) == 2 else "A", problem.biped, problem.dyn, problem.speed, phases)
 
 
 def _static(q, T=0.4, n=5, name="flat"):
@@ -69,7 +69,7 @@ def test_fine_grid_counts_mesh_intervals():
 
 
 def test_quadrature_is_exact_for_cubics():
-    from gaitopt.verify.check import _integrate
+    from gaitopt.verify.sampling import integrate as _integrate
 
     for n in (1, 2, 3, 4, 5, 8):  # Simpson, with the 3/8 rule closing an odd number of intervals
         t = np.linspace(0.0, 2.0, n + 1)
@@ -128,7 +128,7 @@ def test_large_accelerations_fail_the_torque_limits(problem, guess, report):
     def fast(t):
         q, v, a = tr.sample(t)
         return q, v, 20 * a
-    r = verify(problem, Trajectory(tr.durations, fast, tr.nodes), Vp, imp)
+    r = verify(problem, Trajectory(tr.durations, fast, tr.knot_times), Vp, imp)
     assert not r.passed and "torque" in r.failed()
     lim = problem.biped.limits.torque[1:]
     expected = float(np.max(np.abs(r.tau[:, 1:]) / lim - 1))

@@ -78,6 +78,9 @@ class GaitProblem:
     events: Registry = field(default_factory=Registry)
     costs: Registry = field(default_factory=Registry)
     spec: GaitSpec = field(default_factory=GaitSpec)
+    #: a term was added by hand (the problem is more than its spec: it cannot be rebuilt from it, e.g. in
+    #: a worker process)
+    custom: bool = False
 
     # --- the problem API: terms by name --------------------------------------------------------------
     def add_path_constraint(self, name, fn, lb=0.0, ub=math.inf, scale=1.0, phases=None, doc="", margin=0.0):
@@ -86,14 +89,17 @@ class GaitProblem:
 
         Nothing is imposed between the points, where the verification checks too: a constraint that
         becomes active needs a ``margin`` (same units as fn) by which the NLP tightens its bounds."""
+        self.custom = True
         return self.path.add(PathConstraint(name, fn, lb, ub, scale, phases, doc, margin=margin))
 
     def add_event_constraint(self, name, fn, lb=0.0, ub=0.0, scale=1.0, doc=""):
         """``lb <= fn(ctx) <= ub`` once, at the impact; ``ctx`` is an EventContext."""
+        self.custom = True
         return self.events.add(EventConstraint(name, fn, lb, ub, scale, doc))
 
     def add_cost(self, name, fn, weight=1.0, phases=None, doc=""):
         """Add ``weight * (1/d) int fn(ctx) dt`` to the cost."""
+        self.custom = True
         return self.costs.add(CostTerm(name, fn, weight, phases, doc))
 
     @property

@@ -27,7 +27,7 @@ import numpy as np
 
 from gaitopt.errors import InputError
 from gaitopt.problem.spec import GaitSpec
-from gaitopt.result.schema import MAX_ABS, Reader, inside, read_json
+from gaitopt.result.schema import MAX_ABS, Reader, inside, one_line, read_json
 from gaitopt.solve.outcome import Status
 from gaitopt.transcription.methods import MethodSpec
 
@@ -38,7 +38,7 @@ PHASES_OF_GAIT = {"A": ("flat",), "B": ("flat", "toe")}
 MAX_DURATION, MAX_LENGTH, MAX_ANGLE_DEG = 10.0, 10.0, 360.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compare fields, not objects
 class TrajectoryData:
     """The verification grid: t (N,) s, phase (N,), q, v, a, tau (N, nq), ground_wrench (N, 6: fx, fy, fz
     N, mx, my, mz N.m at the stance toe, world axes), zmp (N, 2) m (NaN where f_z vanishes)."""
@@ -61,7 +61,7 @@ class TrajectoryData:
         return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compare fields, not objects
 class ImpactData:
     """impulse (6,: N.s, N.m.s on the landing foot at its toe, world axes), v_minus (nq,) before the
     impact, v_plus (nq,) after it, relabeled (equals the trajectory's first velocity)."""
@@ -81,7 +81,7 @@ class ModelInfo:
     mass: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compare fields, not objects
 class ResultFile:
     """One solve's result (see the module docstring). ``trajectory`` and ``impact`` are None only for a
     sweep point whose every start failed (status "error")."""
@@ -193,11 +193,17 @@ class ResultFile:
         p = Path(self.model.params)
         p = p if p.is_absolute() else repo_root() / p
         where = self.path or "result"
+        named = repr(self.model.params) if len(self.model.params) <= 200 else repr(self.model.params[:200]) + "..."
         if not inside(p, problems_dir()):
-            raise InputError(f"{where}: 'model.params' {self.model.params!r} is not inside {problems_dir()} "
-                             "(pass the robot with --robot)")
-        if not p.is_file():
-            raise InputError(f"{where}: robot parameter file {p} not found (pass the robot with --robot)")
+            raise InputError(one_line(f"{where}: 'model.params' {named} is not inside {problems_dir()} "
+                                      "(pass the robot with --robot)"))
+        try:
+            found = p.is_file()
+        except OSError:  # e.g. a name too long
+            found = False
+        if not found:
+            raise InputError(one_line(f"{where}: 'model.params' {named}: robot parameter file not found "
+                                      "(pass the robot with --robot)"))
         return p
 
     def biped(self):
@@ -281,7 +287,10 @@ class ResultFile:
     def from_dict(cls, d, where: str = "result", biped=None) -> "ResultFile":
         from gaitopt.result.parse import parse_result
 
-        rf = parse_result(cls, d, Reader(where))
+        try:
+            rf = parse_result(cls, d, Reader(where))
+        except InputError as e:  # the spec's and the method's own checks may quote a key with a newline
+            raise InputError(one_line(str(e))) from None
         if biped is not None:
             rf.check_robot(biped)
         return rf

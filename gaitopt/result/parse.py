@@ -23,7 +23,14 @@ from gaitopt.transcription.methods import METHOD_NAMES, MethodSpec
 MAX_NQ = 64
 #: the most samples a stored trajectory may have
 MAX_SAMPLES = 100_000
+#: rad, the largest joint coordinate of a stored trajectory (two turns: beyond any joint's range)
+MAX_ANGLE_RAD = 4 * math.pi
 V1_OPTIONS = ("clearance", "trunk_roll_zero", "max_step_width", "impactless", "toe_angle_range", "max_impulse_share")
+#: the JSON type of each GaitSpec field ("pair": [lo, hi]); GaitSpec itself checks the values, but would
+#: convert a string "0.3" or a boolean where a number belongs
+SPEC_TYPES = {"gait": "string", "speed": "number", "impactless": "bool", "clearance": "number",
+              "trunk_roll_zero": "bool", "max_step_width": "number", "toe_angle_range": "pair",
+              "max_impulse_share": "number"}
 
 
 def parse_result(cls, d, r: Reader):
@@ -38,7 +45,7 @@ def parse_result(cls, d, r: Reader):
     if speed <= 0:
         r.fail("speed", "must be > 0")
     spec = _spec(d, r, version, gait, speed)
-    method = _method(d, r, version)
+    method = _method(d, r, version, PHASES_OF_GAIT[gait])
     status = Status(r.string(r.get(d, "status", "status"), "status", tuple(s.value for s in Status)))
     model = _model(r.obj(r.get(d, "model", "model"), "model"), r)
     nq = len(model.joint_names)
@@ -78,16 +85,19 @@ def _nan(x):
 def _spec(d, r: Reader, version: int, gait: str, speed: float) -> GaitSpec:
     if version >= 2:
         s = r.obj(r.get(d, "spec", "spec"), "spec")
+        _spec_types(s, "spec", r)
         spec = GaitSpec.from_dict(s, f"{r.where}: 'spec'")
         if spec.gait != gait or abs(spec.speed - speed) > 1e-12 * max(1.0, speed):
             r.fail("spec", f"gait {spec.gait} at {spec.speed} m/s does not match 'gait' {gait} and 'speed' {speed}")
         return spec
-    opts = d.get("options") or {}
+    opts = d.get("options")
+    opts = {} if opts is None else opts  # 0, "" or [] are not "no options": refused below
     if not isinstance(opts, dict):
         r.fail("options", "must be an object")
     extra = sorted(set(opts) - set(V1_OPTIONS))
     if extra:
         r.fail("options", f"has unknown key(s) {', '.join(map(str, extra))}")
+    _spec_types(opts, "options", r)
     kw = {k: v for k, v in opts.items() if v is not None or k in ("max_step_width", "max_impulse_share")}
     if isinstance(kw.get("toe_angle_range"), list):
         kw["toe_angle_range"] = tuple(kw["toe_angle_range"])
@@ -97,9 +107,39 @@ def _spec(d, r: Reader, version: int, gait: str, speed: float) -> GaitSpec:
         raise InputError(f"{r.where}: 'options': {' '.join(str(e).split())}") from None
 
 
-def _method(d, r: Reader, version: int) -> MethodSpec:
+def _spec_types(s: dict, key: str, r: Reader) -> None:
+    for k, v in s.items():
+        want = SPEC_TYPES.get(k)
+        if v is None or want is None:  # None: the default (GaitSpec says if it may be); unknown: refused there
+            continue
+        if want == "bool" and not isinstance(v, bool):
+            r.fail(f"{key}.{k}", f"must be true or false, got {v!r}"[:120])
+        elif want == "string":
+            r.string(v, f"{key}.{k}")
+        elif want == "number":
+            r.number(v, f"{key}.{k}")
+        elif want == "pair":
+            r.array(v, f"{key}.{k}", (2,))
+
+
+def _method(d, r: Reader, version: int, phases: tuple[str, ...]) -> MethodSpec:
     if version >= 2:
-        return MethodSpec.from_dict(r.get(d, "mesh", "mesh"), f"{r.where}: 'mesh'")
+        from gaitopt.transcription.spline import TOE_MODES
+
+        mesh = r.get(d, "mesh", "mesh")
+        if isinstance(mesh, dict) and isinstance(mesh.get("mesh"), dict):  # fractions: numbers (no int overflow)
+            for name, f in mesh["mesh"].items():
+                r.array(f, f"mesh.mesh.{name}", (None,), 0.0, 1.0)
+        m = MethodSpec.from_dict(mesh, f"{r.where}: 'mesh'")
+        if isinstance(m.nodes, tuple) and sorted(k for k, _ in m.nodes) != sorted(phases):
+            r.fail("mesh.nodes", f"must give the intervals of the phases {', '.join(phases)}, "
+                                 f"got {', '.join(repr(k) for k, _ in m.nodes) or 'none'}")
+        if m.mesh is not None and m.mesh.names != phases:
+            r.fail("mesh.mesh", f"must give the phases {', '.join(phases)} in order, "
+                                f"got {', '.join(map(repr, m.mesh.names))}")
+        if m.toe not in TOE_MODES:
+            r.fail("mesh.toe", f"must be one of {', '.join(TOE_MODES)}, got {m.toe!r}"[:160])
+        return m
     name = r.string(d.get("method", "dt"), "method", METHOD_NAMES)
     solver = d.get("solver") or {}
     nodes = solver.get("nodes", 20) if isinstance(solver, dict) else 20
@@ -138,21 +178,19 @@ def _trajectory(tr: dict, r: Reader, nq: int, phases: tuple[str, ...], Trajector
     runs = [p for i, p in enumerate(ph) if i == 0 or ph[i - 1] != p]
     if tuple(runs) != phases:
         r.fail("trajectory.phase", f"runs {runs} are not the gait's phases {list(phases)} in order")
-    arrays = {k: r.array(r.get(tr, k, f"trajectory.{k}"), f"trajectory.{k}", (n, c))
-              for k, c in (("q", nq), ("v", nq), ("a", nq), ("tau", nq), ("ground_wrench", 6))}
-    zmp = tr.get("zmp")
-    if zmp is None:
-        raise InputError(f"{r.where}: missing key 'trajectory.zmp'")
-    z = r.array([[math.nan if x is None else x for x in row] if isinstance(row, list) else row for row in zmp]
-                if isinstance(zmp, list) else zmp, "trajectory.zmp", (n, 2), -math.inf, math.inf)
-    if np.any(np.isinf(z)) or np.any(np.abs(z[np.isfinite(z)]) > MAX_ABS):
-        r.fail("trajectory.zmp", "has an infinite or absurd value")
+    arrays = {k: r.array(r.get(tr, k, f"trajectory.{k}"), f"trajectory.{k}", (n, c), -bound, bound)
+              for k, c, bound in (("q", nq, MAX_ANGLE_RAD), ("v", nq, MAX_ABS), ("a", nq, MAX_ABS), ("tau", nq, MAX_ABS),
+                                  ("ground_wrench", 6, MAX_ABS))}
+    # NaN (null) where the vertical force vanishes; infinite or absurd values are refused
+    z = r.array(r.get(tr, "zmp", "trajectory.zmp"), "trajectory.zmp", (n, 2), allow_nan=True)
     return TrajectoryData(t, tuple(ph), arrays["q"], arrays["v"], arrays["a"], arrays["tau"], arrays["ground_wrench"], z)
 
 
 def _durations(d, r: Reader, gait: str, phases, max_duration: float, trajectory) -> dict:
     dur = d.get("durations")
-    if dur is None:
+    if not dur and dur is not False and not isinstance(dur, (int, float)):  # None or {}: from the samples
+        if dur is not None and not isinstance(dur, dict):
+            r.fail("durations", "must be an object")
         return trajectory.durations() if trajectory is not None else {}
     r.obj(dur, "durations")
     out = {}
@@ -160,9 +198,10 @@ def _durations(d, r: Reader, gait: str, phases, max_duration: float, trajectory)
         if k not in ("flat", "toe"):
             r.fail("durations", f"has unknown phase {k!r}")
         out[k] = r.number(v, f"durations.{k}", 0.0, max_duration)
-    for p in phases:
-        if not out.get(p, 0.0) > 0:
-            r.fail(f"durations.{p}", f"must be > 0 for gait {gait}")
+    if trajectory is not None or out:  # an error point (no trajectory) may have none
+        for p in phases:
+            if not out.get(p, 0.0) > 0:
+                r.fail(f"durations.{p}", f"must be > 0 for gait {gait}")
     for p in set(out) - set(phases):
         if out[p] != 0.0:
             r.fail(f"durations.{p}", f"must be 0 for gait {gait}")
@@ -200,8 +239,13 @@ def _solver(x, r: Reader) -> dict:
         r.fail("solver.stages", "must be a list of objects")
     for i, s in enumerate(stages):
         r.integer(s.get("iterations", 0), f"solver.stages[{i}].iterations", 0, 10**7)
-    if "iterations" in x:
-        r.integer(x["iterations"], "solver.iterations", 0, 10**7)
+    for k in ("iterations", "total_iterations"):
+        if k in x:
+            r.integer(x[k], f"solver.{k}", 0, 10**7)
+    for k in ("wall_time_s", "build_time_s", "total_wall_time_s"):  # formatted by the summary
+        r.number(x.get(k), f"solver.{k}", 0.0, MAX_ABS, optional=True)
+    if x.get("nodes") is not None:
+        r.integer(x["nodes"], "solver.nodes", 1, MAX_INTERVALS)
     return x
 
 

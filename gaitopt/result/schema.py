@@ -13,6 +13,7 @@ import json
 import math
 import os
 import stat
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,12 +24,25 @@ from gaitopt.errors import InputError
 MAX_BYTES = 200 * 1024 * 1024
 #: the largest magnitude of a stored number (larger ones are corrupt data)
 MAX_ABS = 1e12
+#: the deepest nesting of arrays and objects read (a result is 6 deep; Python's parser itself fails
+#: with a RecursionError near 1000, and a document nested that deep breaks any later save)
+MAX_DEPTH = 100
+#: integers of more digits than Python converts (its int_max_str_digits, 4300) are read as +-inf, so
+#: that the reader's checks name the key instead of the conversion failing (a 5000-digit speed)
+MAX_INT_DIGITS = getattr(sys, "get_int_max_str_digits", lambda: 0)() or 4300
 
 
 def read_json(path, what: str = "result file"):
     """The parsed JSON of ``path``: a regular file (not a FIFO, device or directory: checked before it is
-    opened, so nothing hangs), at most MAX_BYTES, UTF-8, nested at most a few hundred levels."""
-    p = Path(path)
+    opened, so nothing hangs), at most MAX_BYTES, UTF-8, nested at most MAX_DEPTH levels; integers of more
+    than MAX_INT_DIGITS digits are read as +-inf. Any failure is an InputError of one line."""
+    try:
+        return _read_json(Path(path), what)
+    except InputError as e:
+        raise InputError(one_line(str(e))) from None
+
+
+def _read_json(p: Path, what: str):
     try:
         st = os.stat(p)
     except FileNotFoundError:
@@ -38,11 +52,13 @@ def read_json(path, what: str = "result file"):
     if not stat.S_ISREG(st.st_mode):
         raise InputError(f"{what} {p} is not a regular file")
     if st.st_size > MAX_BYTES:
-        raise InputError(f"{what} {p} is larger than {MAX_BYTES // 2**20} MB")
+        raise InputError(f"{what} {p} is larger than {_size(MAX_BYTES)}")
     try:
         with open(p, "rb") as f:
-            text = f.read().decode("utf-8")
-        return json.loads(text)
+            data = f.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:  # grew since the check
+            raise InputError(f"{what} {p} is larger than {_size(MAX_BYTES)}")
+        doc = json.loads(data.decode("utf-8"), parse_int=_int)
     except UnicodeDecodeError:
         raise InputError(f"{p}: not a UTF-8 text file") from None
     except json.JSONDecodeError as e:
@@ -53,6 +69,43 @@ def read_json(path, what: str = "result file"):
         raise InputError(f"{p}: invalid JSON: {' '.join(str(e).split())[:80]}") from None
     except OSError as e:
         raise InputError(f"cannot read {what} {p}: {e.strerror or e}") from None
+    if _depth_exceeds(doc, MAX_DEPTH):
+        raise InputError(f"{p}: JSON nested too deeply (more than {MAX_DEPTH} levels)")
+    return doc
+
+
+def _int(digits: str):
+    return int(digits) if len(digits.lstrip("-")) <= MAX_INT_DIGITS else float(digits)
+
+
+def _depth_exceeds(doc, limit: int) -> bool:
+    """Arrays and objects nested more than ``limit`` deep in ``doc`` (iteratively: no recursion)."""
+    stack = [(doc, 1)]
+    while stack:
+        node, depth = stack.pop()
+        children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else ()
+        for c in children:
+            if isinstance(c, (dict, list)):
+                if depth + 1 > limit:
+                    return True
+                stack.append((c, depth + 1))
+    return False
+
+
+def _size(n: int) -> str:
+    return f"{n / 2**20:g} MB" if n >= 2**20 else f"{n} bytes"
+
+
+def one_line(text: str) -> str:
+    """``text`` with every line break and other non-printable character escaped (``\\n``): a message
+    that quotes a key or a value from a file stays one line."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
+
+
+#: the Python types of a JSON number or null (bool, a subclass of int, is not one)
+_NUMERIC = (int, float, type(None))
 
 
 class Reader:
@@ -62,7 +115,7 @@ class Reader:
         self.where = where
 
     def fail(self, key: str, message: str):
-        raise InputError(f"{self.where}: '{key}' {message}")
+        raise InputError(one_line(f"{self.where}: '{key}' {message}"))
 
     def obj(self, d, key: str) -> dict:
         if not isinstance(d, dict):
@@ -114,24 +167,53 @@ class Reader:
             self.fail(key, f"must have {n} entries, got {len(x)}")
         return tuple(x)
 
-    def array(self, x, key: str, shape: tuple, lo: float = -MAX_ABS, hi: float = MAX_ABS) -> np.ndarray:
-        """A numeric array of ``shape`` (None for a free dimension), every value finite within [lo, hi]."""
+    def array(self, x, key: str, shape: tuple, lo: float = -MAX_ABS, hi: float = MAX_ABS,
+              allow_nan: bool = False) -> np.ndarray:
+        """A numeric array of ``shape`` (None for a free dimension), every value finite within [lo, hi]
+        (``allow_nan``: NaN, stored as null, too). Its entries must be JSON numbers: a string "1.0" or a
+        boolean is refused, not converted."""
         if not isinstance(x, list):
             self.fail(key, f"must be a numeric array, got {type(x).__name__}")
+        bad = _not_number(x, len(shape))
+        if bad is not None:
+            idx, v = bad
+            self.fail(f"{key}[{', '.join(map(str, idx))}]", f"must be a number, got {_short(v)}")
         try:
             a = np.asarray(x, dtype=float)
-        except (TypeError, ValueError, OverflowError):
+        except OverflowError:
+            self.fail(key, "has a number too large")
+        except (TypeError, ValueError):
             self.fail(key, "is not a numeric array")
         if a.dtype == object or a.ndim != len(shape) or any(w is not None and s != w for s, w in zip(a.shape, shape)):
             want = ", ".join("N" if w is None else str(w) for w in shape)
             self.fail(key, f"has shape {a.shape}, expected ({want}{',' if len(shape) == 1 else ''})")
-        bad = np.argwhere(~((a >= lo) & (a <= hi)))  # also NaN
+        out = ~((a >= lo) & (a <= hi))  # also NaN
+        bad = np.argwhere(out & ~np.isnan(a) if allow_nan else out)
         if len(bad):
             idx = ", ".join(str(int(i)) for i in bad[0])
             v = float(a[tuple(bad[0])])
             what = "not finite" if not math.isfinite(v) else f"outside [{lo:g}, {hi:g}]"
             self.fail(f"{key}[{idx}]", f"is {v!r}: {what}")
         return a
+
+
+def _not_number(x: list, depth: int):
+    """(index, entry) of the first entry ``depth`` levels down the nested lists ``x`` that is neither a
+    number nor null (lists shorter or ragged are left to the shape check), or None."""
+    if depth == 1 and all(type(v) in _NUMERIC for v in x):
+        return None
+    if depth == 2 and all(type(v) in _NUMERIC for row in x if type(row) is list for v in row):
+        return None
+    stack = [((), x, depth)]
+    while stack:
+        idx, node, d = stack.pop(0)
+        for i, v in enumerate(node):
+            if d > 1:
+                if isinstance(v, list):
+                    stack.append(((*idx, i), v, d - 1))
+            elif type(v) not in _NUMERIC:
+                return (*idx, i), v
+    return None
 
 
 def _short(x) -> str:
@@ -148,4 +230,4 @@ def inside(path: Path, root: Path) -> bool:
         return False
 
 
-__all__ = ["read_json", "Reader", "inside", "MAX_BYTES", "MAX_ABS"]
+__all__ = ["read_json", "Reader", "inside", "one_line", "MAX_BYTES", "MAX_ABS", "MAX_DEPTH"]

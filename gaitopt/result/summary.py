@@ -9,7 +9,7 @@ from gaitopt.result.file import ResultFile
 
 def summary(rf: ResultFile) -> str:
     """The gait, its cost, step, timing, impulse, Ipopt's last stage and the verification's worst rows."""
-    s = rf.solver
+    s = {k: math.nan if v is None else v for k, v in rf.solver.items()}  # null: a time not recorded
     lines = [
         f"gait {rf.label} at {rf.speed:.2f} m/s, method {rf.method.describe()}: {rf.status.value.upper()}",
         f"  cost J = {rf.cost:.1f} N^2.m.s (optimiser {rf.cost_optimiser:.1f})",

@@ -20,8 +20,7 @@ from typing import TYPE_CHECKING
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import Outcome, StartKind
 from gaitopt.solve.stage import SolveContext
-from gaitopt.solve.steps import (FirstGuess, FromGait, MultiStart, RefineOnFailure, Retime, Sequence, Solve,
-                                 WhenUsable)
+from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Sequence, Solve
 from gaitopt.solve.warm import WarmStart, retimed
 from gaitopt.transcription.mesh import MAX_GRADE, MAX_INTERVALS
 from gaitopt.transcription.methods import METHOD_NAMES, MethodSpec
@@ -29,11 +28,6 @@ from gaitopt.transcription.methods import METHOD_NAMES, MethodSpec
 if TYPE_CHECKING:
     from gaitopt.problem.gait import GaitProblem
 
-#: grid intervals of the spline solve that warm-starts dt (its 37 parameters do not grow with the grid)
-SPLINE_WARM_NODES = 8
-#: the spline stage as dt's warm start: at most this many iterations (its last iterate is used if it is
-#: nearly feasible: :data:`gaitopt.solve.steps.WARM_VIOLATION`)
-SPLINE_WARM_MAX_ITER = 500
 #: mesh intervals at which gait B is started from gait A's optimum (then refined to the mesh asked for)
 TOE_FROM_FLAT_NODES = 10
 #: mesh intervals at which an impactless gait is started from the same gait with an impact (then refined)
@@ -47,13 +41,12 @@ COLD_DT_NODES = 8
 @dataclass(frozen=True)
 class Schedule:
     """The knobs of :func:`default_pipeline`: ``method`` "dt" or "spline"; ``nodes``: the final mesh's
-    intervals per phase (dt) or the spline's grid intervals; ``starts``: 2 also starts the flat-foot
-    dt stage from the first guess besides the splines' optimum, the better verified optimum kept (gait
-    B and the impactless variants inherit it through their gait A stage); ``refine``: re-solves on a
+    intervals per phase (dt) or the spline's grid intervals; ``starts``: the cold starts of the flat-foot
+    stage (:data:`COLD_MU_INITS`, run in parallel when the context has workers), the better verified
+    optimum kept (gait B and the impactless variants inherit it through their gait A stage); ``refine``: re-solves on a
     refined mesh if the optimum converged but failed its verification (``refine_strategy``: "local"
     splits the failing intervals, "double" doubles the mesh); ``grade``: the dt meshes' end intervals
-    shortened (0 uniform); ``spline_nodes``: the grid of the splines' warm start (default
-    SPLINE_WARM_NODES, or ``nodes`` for method "spline")."""
+    shortened (0 uniform); ``spline_nodes``: the spline method's grid (default ``nodes``)."""
 
     method: str = "dt"
     nodes: int = 20
@@ -121,25 +114,32 @@ def _coarse_then_fine(schedule: Schedule, coarse: int, start: StartKind) -> Sequ
     return Sequence(tuple(steps))
 
 
+#: the cold starts of a flat-foot gait: dt from the first guess with Ipopt's initial barrier parameter at
+#: each of these values, in parallel on two cores (both starts cost one's wall time). Measured on 9 cold
+#: gait A problems (N = 8; two robots, 0.4-1.4 m/s; README "Speed"): mu_init 0.01 took 1615 iterations
+#: in all, 0.1 took 1618, and they reach different local minima on some problems (the anthropometric
+#: robot at 1 m/s: J 1052.7 from 0.01, 609.5 from 0.1), so the two starts are kept, the better verified
+COLD_MU_INITS = (1e-2, 1e-1)
+
+
 def _flat_foot_pipeline(schedule: Schedule):
-    """Gait A (a flat-foot gait) from the first guess: the paper's splines, then dt warm-started from
-    them and, with ``starts`` = 2, also dt from the first guess (coarse, then refined), the better
-    verified optimum kept. At 1 m/s, N = 20 on the anthropometric robot, gait A from the first guess
-    reached J 577.0 against 605.8 from the spline (both verified): the landscape has several minima."""
+    """Gait A (a flat-foot gait) from the first guess.
+
+    dt: ``starts`` cold dt stages at COLD_DT_NODES intervals (:data:`COLD_MU_INITS`), the better verified
+    optimum kept (:func:`~gaitopt.solve.outcome.select_best`), then dt at the schedule's mesh from it.
+    Why not the paper's splines as dt's warm start, as before: with the elastic rear takeoff they
+    converge (all 9 problems of the measurement above, 2902 iterations, 357 s), but they cost 2-3 times a
+    cold dt stage and their optimum is a worse minimum to start from (J 3252 against 2448 at 1 m/s).
+
+    spline: the paper's parameterisation alone, from the first guess (``--method spline``)."""
     nodes = schedule.nodes
-    spline_nodes = schedule.spline_nodes or (nodes if schedule.method == "spline" else min(nodes, SPLINE_WARM_NODES))
-    cap = () if schedule.method == "spline" else (("ipopt.max_iter", SPLINE_WARM_MAX_ITER),)
-    spline = Solve(MethodSpec("spline", spline_nodes), StartKind.FIRST_GUESS, ipopt=cap)
     if schedule.method == "spline":
-        return spline
-    warm = Solve(schedule.dt(nodes))
-    coarse = nodes if nodes <= COLD_DT_NODES else COLD_DT_NODES
-    cold_steps = [Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, FirstGuess())]
-    if coarse < nodes:
-        cold_steps.append(Solve(schedule.dt(nodes)))
-    cold = Sequence(tuple(cold_steps))
-    dt = WhenUsable(warm, cold) if schedule.starts < 2 else MultiStart((WhenUsable(warm, None), cold))
-    return Sequence((spline, dt))
+        return Solve(MethodSpec("spline", schedule.spline_nodes or nodes), StartKind.FIRST_GUESS)
+    coarse = min(nodes, COLD_DT_NODES)
+    colds = tuple(Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
+                  for mu in COLD_MU_INITS[:schedule.starts])
+    cold = colds[0] if len(colds) == 1 else MultiStart(colds)
+    return Sequence((cold, Solve(schedule.dt(nodes)))) if coarse < nodes else cold
 
 
 def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), guess=None):
@@ -154,7 +154,7 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
       directly it had not converged after 5 minutes;
     * a toe gait (B): gait A's default pipeline first, then B from it (:func:`toe_gait_from_flat`),
       coarse then fine;
-    * a flat-foot gait (A): :func:`_flat_foot_pipeline`.
+    * a flat-foot gait (A): :func:`_flat_foot_pipeline` (cold starts on a coarse mesh, then the mesh).
 
     Every schedule ends with ``schedule.refine`` refinements if the final optimum fails its
     verification between the points (:class:`~gaitopt.solve.steps.RefineOnFailure`)."""
@@ -185,11 +185,14 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
     default ``Schedule()``) from ``guess`` (a WarmStart, an Outcome, or None) in ``context``."""
     if pipeline is None or isinstance(pipeline, Schedule):
         pipeline = default_pipeline(problem, pipeline or Schedule(), guess)
-    if guess is not None and isinstance(guess, WarmStart) and not guess.stages:
-        guess.stages = []
-    return pipeline.run(problem, guess, context or SolveContext())
+    ctx = context or SolveContext()
+    try:
+        return pipeline.run(problem, guess, ctx)
+    finally:
+        if context is None:
+            ctx.close()
 
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "toe_gait_from_flat", "same_motion",
-           "is_flat_foot_guess_of_toe_gait", "SPLINE_WARM_NODES", "SPLINE_WARM_MAX_ITER", "TOE_FROM_FLAT_NODES",
-           "IMPACTLESS_FROM_NODES", "COLD_DT_NODES"]
+           "is_flat_foot_guess_of_toe_gait", "TOE_FROM_FLAT_NODES", "IMPACTLESS_FROM_NODES", "COLD_DT_NODES",
+           "COLD_MU_INITS"]

@@ -41,7 +41,8 @@ class SolveContext:
     own); ``verify_factor``: the verification's fine grid splits each mesh interval into this many parts;
     ``compile``: per-point derivatives as compiled C; ``cache``: an NLPCache (None: build every NLP);
     ``progress``: called with each Stage as it finishes; ``live``: called with (stage label, iteration,
-    scaled cost, constraint violation) at every Ipopt iteration (None: no callback)."""
+    scaled cost, constraint violation) at every Ipopt iteration (None: no callback); ``workers``: worker
+    processes for the branches of a multi-start (:mod:`gaitopt.solve.parallel`; 1 runs them here)."""
 
     ipopt_options: dict = field(default_factory=dict)
     verify_factor: int = 4
@@ -49,10 +50,27 @@ class SolveContext:
     cache: "NLPCache | None" = None
     progress: Callable[[Stage], None] | None = None
     live: Callable[[str, int, float, float], None] | None = None
+    #: worker processes for a multi-start's branches (1: serial, in this process)
+    workers: int = 1
+    _pool: object = field(default=None, repr=False)
 
     def notify(self, stage: Stage) -> None:
         if self.progress is not None:
             self.progress(stage)
+
+    def pool(self):
+        """The run's :class:`~gaitopt.solve.parallel.WorkerPool` (created when first needed)."""
+        if self._pool is None:
+            from gaitopt.solve.parallel import WorkerPool
+
+            self._pool = WorkerPool(self.workers)
+        return self._pool
+
+    def close(self) -> None:
+        """Stop the worker processes, if any."""
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
 
 
 def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartKind, ctx: SolveContext,

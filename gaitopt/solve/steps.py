@@ -115,9 +115,18 @@ class MultiStart:
 
     branches: tuple
     select: Callable = select_best
+    #: run the branches in the context's worker processes when it has several and the problem travels
+    parallel: bool = True
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
-        outs = [o for o in (b.run(problem, previous, ctx) for b in self.branches) if o is not None]
+        from gaitopt.solve.parallel import portable
+
+        if (self.parallel and ctx.workers > 1 and len(self.branches) > 1 and portable(problem)
+                and (previous is None or isinstance(previous, Outcome))):
+            outs = ctx.pool().map_branches(problem, self.branches, previous, ctx)
+        else:
+            outs = [b.run(problem, previous, ctx) for b in self.branches]
+        outs = [o for o in outs if o is not None]
         if not outs:
             raise InputError("MultiStart: no branch ran")
         best = self.select(outs)
@@ -155,7 +164,7 @@ class WhenUsable:
     otherwise: object = None
 
     def run(self, problem, previous, ctx: SolveContext):
-        ok = previous is not None and (not isinstance(previous, Outcome) or usable(previous))
+        ok = previous is not None and (not hasattr(previous, "final") or usable(previous))  # a WarmStart is usable
         if ok:
             return self.step.run(problem, previous, ctx)
         return None if self.otherwise is None else self.otherwise.run(problem, previous, ctx)

@@ -118,3 +118,87 @@ def test_cli_model_valid_params_without_urdf_exits_2(tmp_path, capsys):
     assert cli.main(["model", "--robot", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "robot.urdf missing" in err
+
+
+# --- issue 18, cause 2: physically impossible robots are refused when the file is loaded ---------------
+
+def _with_urdf(path):
+    """Write the URDF beside ``path`` if its parameters load (as scripts/generate_urdf.py would): the
+    commands then fail on the parameters themselves, not on a missing URDF."""
+    from gaitopt.robot.urdf import generate_urdf
+
+    try:
+        path.with_suffix(".urdf").write_text(generate_urdf(load_params(path)))
+    except InputError:
+        pass
+    return path
+
+
+#: (edits of the calibrated Hydroid's file, keys one of which the message must name)
+IMPOSSIBLE = {
+    "shank of 1e300 m": ([(r"(shank_length = \{ value = )[0-9.]+", r"\g<1>1e300")], ["segments.shank_length"]),
+    "trunk of 1e308 kg": ([(r"(\[bodies\.trunk\]\nmass = \{ value = )[0-9.]+", r"\g<1>1e308"),
+                           (r"(total_mass = \{ value = )[0-9.]+", r"\g<1>1e308")],
+                          ["bodies.trunk.mass", "robot.total_mass"]),
+    "I_zz > I_xx + I_yy": ([(r"(\[bodies\.trunk\]\n(?:.*\n)*?gyration_longitudinal = \{ value = )[0-9.]+", r"\g<1>0.75")],
+                           ["bodies.trunk.gyration_longitudinal"]),
+    "I_xx > I_yy + I_zz (foot)": ([(r"(\[bodies\.foot\]\n(?:.*\n)*?gyration_longitudinal = \{ value = )[0-9.]+",
+                                    r"\g<1>0.68")], ["bodies.foot.gyration_longitudinal"]),
+    "friction 1e6": ([(r"(friction = \{ value = )[0-9.]+", r"\g<1>1e6")], ["robot.friction"]),
+    "knee torque 1e30 N.m": ([(r"(\[joints\.knee\]\n(?:.*\n)*?torque = \{ value = )[0-9.]+", r"\g<1>1e30")],
+                             ["joints.knee.torque"]),
+    "hip spacing 1e-9 m": ([(r"(hip_spacing = \{ value = )[0-9.]+", r"\g<1>1e-9")], ["pelvis.hip_spacing"]),
+    "gravity 1e10": ([(r"(gravity = \{ value = )[0-9.]+", r"\g<1>1e10")], ["robot.gravity"]),
+}
+
+
+@pytest.mark.parametrize("case", IMPOSSIBLE)
+def test_physically_impossible_robot_is_refused_on_load(tmp_path, capsys, monkeypatch, case):
+    """Before: a 1e300 m shank loaded (then an OverflowError traceback from `gaitopt model`), a 1e308 kg
+    trunk loaded (m g = inf N, a CasADi traceback in the solve), a trunk with I_zz > I_xx + I_yy loaded and
+    solved "optimal"."""
+    import gaitopt.solve.pipeline as pipeline
+
+    edits, keys = IMPOSSIBLE[case]
+    path = _copy(tmp_path)
+    for pattern, repl in edits:
+        _edit(path, pattern, repl)
+    _with_urdf(path)
+    msg = _message(path)
+    assert any(k in msg for k in keys), msg
+    monkeypatch.setattr(pipeline, "solve_gait", lambda *a, **k: pytest.fail("the solve started"))
+    for argv in (["model", "--robot", str(path)],
+                 ["solve", "--robot", str(path), "--speed", "1.0", "--out", str(tmp_path / "r.json")]):
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("gaitopt: error: ") and err.count("\n") == 1 and any(k in err for k in keys), err
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_inertia_on_the_triangle_inequality_is_accepted(tmp_path):
+    """The bound itself is physical: a body whose longitudinal radius of gyration is sqrt(2) times the
+    transverse one (I_zz = I_xx + I_yy, a flat disc) loads; 0.1 % more does not."""
+    import math
+
+    path = _copy(tmp_path)
+    trunk = r"(\[bodies\.trunk\]\n(?:.*\n)*?gyration_{} = \{{ value = )[0-9.]+"
+    _edit(path, trunk.format("transverse"), r"\g<1>0.5")
+    _edit(path, trunk.format("longitudinal"), rf"\g<1>{math.sqrt(2) * 0.5!r}")
+    p = load_params(path)
+    ixx, iyy, izz = p.principal_moments("trunk")
+    assert izz == pytest.approx(ixx + iyy, rel=1e-12)
+    _edit(path, trunk.format("longitudinal"), rf"\g<1>{math.sqrt(2) * 0.5 * 1.001!r}")
+    assert "triangle inequality" in _message(path)
+
+
+def test_principal_moments_are_the_urdf_inertias():
+    """The moments checked on load are the ones the URDF carries (Pinocchio reads them back)."""
+    import numpy as np
+
+    from gaitopt.robot.model import load_biped
+
+    biped = load_biped(HYDROID)
+    p = biped.params
+    for joint, kind in (("toe", "foot"), ("st_ankle_pitch", "shank"), ("st_knee", "thigh"), ("st_hip_yaw", "trunk")):
+        inertia = np.asarray(biped.chain.inertias[biped.chain.getJointId(joint)].inertia)
+        assert np.allclose(np.diag(inertia), p.principal_moments(kind), rtol=1e-10, atol=0), kind

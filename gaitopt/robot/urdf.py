@@ -77,11 +77,8 @@ def generate_urdf(p: RobotParams) -> str:
     ankle = (-(L - a_heel), 0.0, ha)  # ankle centre relative to the toe
 
     def body(kind, length, com_from_origin):
-        b = p.bodies[kind]
-        m, rt, rl = b.mass.value, b.gyration_transverse.value * length, b.gyration_longitudinal.value * length
-        if kind == "foot":  # long axis along x
-            return _inertial(m, com_from_origin, m * rl**2, m * rt**2, m * rt**2)
-        return _inertial(m, com_from_origin, m * rt**2, m * rt**2, m * rl**2)
+        assert length == p.body_length(kind)
+        return _inertial(p.bodies[kind].mass.value, com_from_origin, *p.principal_moments(kind))
 
     foot_com_toe = (-L / 2, 0.0, ha / 2)
     fs, ft = p.bodies["shank"].com_fraction.value, p.bodies["thigh"].com_fraction.value

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
-from pathlib import Path
 
 from gaitopt import __version__, interrupt
 from gaitopt.errors import InputError, SolveError
@@ -48,16 +48,19 @@ def add_model_parser(subparsers) -> None:
     default = repo_root() / "problems" / "hydroid" / "hydroid.toml"
     p = subparsers.add_parser("model", help="print a summary of the robot model",
                               description="Print a summary of the robot model.")
-    p.add_argument("--robot", metavar="PATH", default=str(default),
-                   help=f"robot description file (default: {default})")
+    p.add_argument("--robot", metavar="PATH", default=None,
+                   help=f"robot parameter file (default: $GAITOPT_ROBOT if set, else {default})")
     p.set_defaults(handler=_run_model)
 
 
 def _run_model(args: argparse.Namespace) -> int:
-    """Handle ``gaitopt model``: delegate to gaitopt.robot.summary.print_summary."""
-    if not Path(args.robot).is_file():
-        raise InputError(f"robot file not found: {args.robot}")
-    from gaitopt.robot.summary import print_summary  # lazy: pulls in pinocchio
+    """Handle ``gaitopt model``: delegate to gaitopt.robot.summary.print_summary, on the default robot of
+    every command (:func:`gaitopt.robot.model.default_params_path`) unless ``--robot``."""
+    from gaitopt.robot.model import default_params_path  # lazy: pulls in pinocchio
+    from gaitopt.robot.summary import print_summary
+
+    if args.robot is None:
+        args.robot = str(default_params_path())
     print_summary(args)
     return 0
 
@@ -79,10 +82,38 @@ def _error(exc: Exception) -> None:
     print(f"gaitopt: error: {message}", file=sys.stderr)
 
 
+#: exit status when stdout (or stderr) is closed by its reader, as for a Unix tool killed by SIGPIPE
+BROKEN_PIPE_STATUS = 128 + 13
+
+
+def _silence_output() -> None:
+    """Point stdout and stderr at /dev/null, so that the interpreter's final flush of the text still
+    buffered for a closed pipe does not print "Exception ignored ... BrokenPipeError"."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            os.dup2(devnull, stream.fileno())
+        except (OSError, ValueError, AttributeError):  # no file descriptor (a test's capture)
+            pass
+    os.close(devnull)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return the exit status: 0 done, 1 solve failure, 2 bad input (usage errors too:
     SystemExit(2)), 130 / 143 interrupted by SIGINT / SIGTERM (128 + the signal's number; see
-    :mod:`gaitopt.interrupt`). Every error is one line on stderr."""
+    :mod:`gaitopt.interrupt`), 141 (128 + SIGPIPE) when the reader of stdout closed it (``gaitopt model |
+    head -3``): the command stops quietly, as a Unix tool does. Every error is one line on stderr."""
+    try:
+        try:
+            return _main(argv)
+        finally:  # also after --help (SystemExit): a closed pipe is found here, not at the interpreter's exit
+            sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_output()
+        return BROKEN_PIPE_STATUS
+
+
+def _main(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     with interrupt.handle_signals():
         try:
@@ -102,5 +133,5 @@ def main(argv: list[str] | None = None) -> int:
             if isinstance(exc, SolveError):
                 _error(exc)
                 return 1
-            raise
+            raise  # a BrokenPipeError too: main ends quietly
     return 0 if status is None else int(status)

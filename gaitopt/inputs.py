@@ -35,13 +35,16 @@ def _shown(path) -> str:
     return text if len(text) <= 200 else text[:100] + "..." + text[-60:]
 
 
-def check_regular(path, what: str = "input file") -> Path:
+def check_regular(path, what: str = "input file", missing_ok: bool = False) -> Path:
     """``path`` as a Path if it names an existing regular file (symbolic links followed); InputError with
-    one line naming ``what`` and the path otherwise. Opens nothing."""
+    one line naming ``what`` and the path otherwise. Opens nothing. ``missing_ok``: a path that does not
+    exist passes (its reader says so in its own words)."""
     p = Path(path)
     try:
         st = os.stat(p)
     except FileNotFoundError:
+        if missing_ok:
+            return p
         raise InputError(f"cannot read {what} {_shown(p)}: not found") from None
     except (OSError, ValueError) as e:  # too long, a loop of links, a NUL character, no permission
         raise InputError(f"cannot use {what} {_shown(p)}: {getattr(e, 'strerror', None) or e}") from None

@@ -188,3 +188,20 @@ def test_plot_cli_is_cheap_to_import():
             "sys.exit(', '.join(bad) or None)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("make_out", [
+    lambda d: d / "/".join(["c" * 200] * 22),  # 4400 characters: longer than PATH_MAX
+    lambda d: d / ("n" * 300) / "figs",  # one component longer than NAME_MAX
+    lambda d: d / "ok",  # a directory that can be made, but a figure's name too long (stem below)
+])
+def test_plot_out_too_long_is_one_line(tmp_path, capsys, limits, make_out):
+    """Before: `gaitopt plot A.json --out` with 22 components of 200 characters was an ENAMETOOLONG
+    traceback. Now one line, exit 2, nothing created (no directory, no figure)."""
+    stem = "r" if make_out(tmp_path).name != "ok" else "s" * 245  # s..._stick.png fits (255 bytes), _torques.png not
+    path = write_result(tmp_path / f"{stem}.json", synthetic_result(limits, n=5))
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert cli.main(["plot", str(path), "--out", str(make_out(tmp_path))]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gaitopt: error: ") and err.count("\n") == 1 and len(err) < 400, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

@@ -85,3 +85,44 @@ def test_guess_of_gait_a_is_accepted_for_gait_b():
     for name in ("gait_A_1.00.json", "gait_B_1.00.json"):
         g = load_guess(str(repo_root() / "results" / "hydroid-anthropometric" / name), b)
         assert list(g.trajectory.durations)[0] == "flat"
+
+
+# --- issue 18, cause 3: the speed is bounded; an option that does not apply is still checked ------------
+
+@pytest.fixture
+def no_solve(monkeypatch):
+    """Any solve fails the test: what is tested here is decided before the solve."""
+    import gaitopt.solve.pipeline as pipeline
+
+    def solve_gait(*args, **kwargs):
+        raise AssertionError("the solve started")
+
+    monkeypatch.setattr(pipeline, "solve_gait", solve_gait)
+
+
+@pytest.mark.parametrize("speed", ["1e20", "1e300", "inf", "-inf", "5.001", "0.0099", "1" + "0" * 400, "1e-300"])
+def test_speed_is_bounded(tmp_path, capsys, no_solve, speed):
+    """Before: --speed 1e20 asked the first guess for 581 GiB, 1e300 was a traceback."""
+    from gaitopt.solve.cli import MAX_SPEED, MIN_SPEED
+
+    assert main(["solve", f"--speed={speed}", "--out", str(tmp_path / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--speed" in err and f"{MIN_SPEED} to {MAX_SPEED} m/s" in err, err
+    assert len(err) < 200 and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("speed", ["0.01", "5.0"])
+def test_the_speed_bounds_are_accepted(tmp_path, no_solve, speed):
+    with pytest.raises(AssertionError, match="the solve started"):
+        main(["solve", "--speed", speed, "--nodes", "4", "--out", str(tmp_path / "r.json")])
+
+
+def test_an_option_that_does_not_apply_is_still_checked(tmp_path, capsys, no_solve):
+    """Before: `--toe-angle-range abc` with gait A was ignored and the result written."""
+    assert main(["solve", "--gait", "A", "--speed", "1.0", "--toe-angle-range", "abc",
+                 "--out", str(tmp_path / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--toe-angle-range" in err
+    with pytest.raises(AssertionError, match="the solve started"):  # a valid range that does not apply: no error
+        main(["solve", "--gait", "A", "--speed", "1.0", "--toe-angle-range", "10:30", "--out", str(tmp_path / "r.json")])
+    assert list(tmp_path.iterdir()) == []

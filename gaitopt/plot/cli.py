@@ -61,8 +61,10 @@ def add_animate_parser(subparsers) -> None:
 
 
 def _run_animate(args: argparse.Namespace) -> int:
+    from gaitopt.inputs import check_regular
     from gaitopt.plot.animate import make_animation
 
+    check_regular(args.path, "result file", missing_ok=True)  # before it is opened: a FIFO would hang the read
     print(make_animation(args.path, args.out, steps=args.steps, fps=args.fps, slowdown=args.slowdown))
     return 0
 
@@ -90,9 +92,11 @@ def make_comparison(result_paths, out_dir: str | Path | None = None) -> list[Pat
 
 
 def _load(result_path):
+    from gaitopt.inputs import check_regular
     from gaitopt.plot.kinematics import load_plot_model
     from gaitopt.plot.result import load_result
 
+    check_regular(result_path, "result file", missing_ok=True)  # before it is opened: a FIFO would hang the read
     res = load_result(result_path)
     model = load_plot_model(res.urdf)
     if res.joint_names is not None and tuple(res.joint_names) != model.joint_names:
@@ -104,36 +108,61 @@ def _write_figures(out_dir, default_dir: Path, stem: str, figures: dict, args: t
     """Draw each of ``figures`` with ``args`` into ``<out>/<stem>_<kind>.png|pdf``, all or none."""
     import importlib
 
-    from gaitopt.io import commit_all, discard_all, prove_writable
-    from gaitopt.plot.save import stage_figure
+    from gaitopt.io import check_writable, commit_all, discard_all, prove_writable
+    from gaitopt.plot.save import FORMATS, stage_figure
 
     if out_dir is not None and not str(out_dir).strip():  # Path("") would be the current directory
         raise InputError(f"output directory is empty: {str(out_dir)!r}")
     out = Path(out_dir) if out_dir is not None else default_dir
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output path is not a directory: {out}")
-    created = [d for d in (out, *out.parents) if not d.exists()]  # deepest first
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise InputError(f"cannot create output directory {out}: {e.strerror}") from None
+    created = _make_dir(out)
 
     # all or none: render every figure to temporary files, then rename them all together
     staged = []
     try:
-        prove_writable(out / f"{stem}_{next(iter(figures))}.png")
+        names = [f"{stem}_{kind}.{fmt}" for kind in figures for fmt in FORMATS]
+        for name in names:  # every name fits the file system (the renames at the end cannot fail on it)
+            check_writable(out / name)
+        prove_writable(out / names[0])
         for kind, (module, func) in figures.items():
             fig = getattr(importlib.import_module(module), func)(*args)
             staged += stage_figure(fig, out, f"{stem}_{kind}")
     except BaseException:
         discard_all(staged)
-        for d in created:  # the directories this call made, if still empty
-            try:
-                d.rmdir()
-            except OSError:
-                break
+        _remove_dirs(created)
         raise
     return commit_all(staged)
+
+
+def _shown(path: Path) -> str:
+    text = str(path)
+    return text if len(text) <= 120 else f"{text[:60]}...{text[-40:]} ({len(text)} characters)"
+
+
+def _make_dir(out: Path) -> list[Path]:
+    """Create the output directory ``out`` and its missing parents; return those it created, deepest
+    first. InputError (one line) if it cannot be: a path component or the whole path too long for the
+    file system (ENAMETOOLONG), an existing file in the way, no permission; nothing is left created."""
+    created: list[Path] = []
+    try:
+        if out.exists() and not out.is_dir():
+            raise InputError(f"output path is not a directory: {_shown(out)}")
+        created = [d for d in (out, *out.parents) if not d.exists()]  # deepest first
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        _remove_dirs(created)
+        raise InputError(f"cannot create output directory {_shown(out)}: {e.strerror or e}") from None
+    return created
+
+
+def _remove_dirs(created: list[Path]) -> None:
+    """Remove the directories this command made (deepest first), as long as they are empty."""
+    for d in created:
+        try:
+            d.rmdir()
+        except FileNotFoundError:
+            continue
+        except OSError:
+            break
 
 
 def _run_plot(args: argparse.Namespace) -> int:

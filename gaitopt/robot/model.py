@@ -12,6 +12,7 @@ Two Pinocchio models of the same URDF:
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -20,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
+from gaitopt.inputs import check_regular, read_bytes
 from gaitopt.robot.params import RobotParams, load_params
 from gaitopt.robot.urdf import AXIS_SIGN, JOINT_NAMES, generate_urdf, joint_limits
 
@@ -165,13 +167,12 @@ def check_urdf_current(params: RobotParams, urdf: Path) -> None:
     unreadable or stale.
     """
     fix = f"run `python scripts/generate_urdf.py {params.path}`"
-    try:
-        text = urdf.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{urdf} missing: {fix}") from None
-    except OSError as e:
-        raise InputError(f"cannot read {urdf}: {e.strerror or e}") from None
-    if text != generate_urdf(params).encode():
+    expected = generate_urdf(params).encode()
+    if not os.path.exists(urdf):
+        raise InputError(f"{urdf} missing: {fix}")
+    check_regular(urdf, "URDF")  # before it is opened: a FIFO would hang the read
+    stale = os.stat(urdf).st_size != len(expected) or read_bytes(urdf, "URDF", len(expected)) != expected
+    if stale:
         raise InputError(f"{urdf} is not the generation of {params.path} (stale URDF): {fix}")
 
 
@@ -192,8 +193,6 @@ ROBOT_ENV = "GAITOPT_ROBOT"
 def default_params_path() -> Path:
     """The robot of every command and problem that is given none: ``$GAITOPT_ROBOT`` if set (a path to a
     parameter file), else ``problems/hydroid/hydroid.toml`` (the calibrated Hydroid)."""
-    import os
-
     from gaitopt.provenance import problems_dir
 
     env = os.environ.get(ROBOT_ENV)

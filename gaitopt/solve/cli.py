@@ -17,6 +17,34 @@ from pathlib import Path
 #: memory at N = 20, 5.2 s and 330 MB at N = 200 (about 0.4 MB per interval: 100,000 would need tens
 #: of GB); and N = 40 already changes the cost by only 1.4 % from N = 20 (README, mesh convergence).
 MAX_NODES = 200
+#: largest --refine (mesh doublings after a failed verification): 3 takes N = 20 to 160, below MAX_NODES
+MAX_REFINE = 3
+#: bounds of a walking speed (m/s), for `gaitopt solve --speed` and `gaitopt sweep --speeds`. Walking (a
+#: foot always on the ground) is bounded by the Froude number v^2 / (g l) < 1 of the stance leg, a
+#: pendulum of length l that gravity must hold on the ground: 2.4 m/s for the Hydroid's 0.6 m leg (the
+#: paper's fastest point), 3 m/s for an adult's 0.9 m; race walkers reach 4.4 m/s. 5 m/s is above all
+#: of them. (Unbounded, 1e20 m/s asked the first guess for a 3.9e9 m step, 581 GiB.) Below 1 cm/s a step
+#: within the phases' duration bounds (at most 2.5 s) is shorter than 2.5 cm: standing, not walking.
+MIN_SPEED, MAX_SPEED = 0.01, 5.0
+
+
+def speed_value(text, option: str = "--speed") -> float:
+    """The speed ``text`` (m/s) of command-line option ``option``, within [MIN_SPEED, MAX_SPEED];
+    InputError with a one-line message otherwise."""
+    from gaitopt.errors import InputError
+
+    try:
+        speed = float(text)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{option} must be a number (m/s), got {_clip(text)!r}") from None
+    if not (math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED):
+        raise InputError(f"{option} must be {MIN_SPEED} to {MAX_SPEED} m/s (walking speeds), got {_clip(text)}")
+    return speed
+
+
+def _clip(text) -> str:
+    text = str(text)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def default_out(gait: str, speed: float, method: str) -> Path:
@@ -37,7 +65,7 @@ def add_parser(subparsers) -> None:
                    help="gait B: bounds of the final toe angle, deg (default 5:45, the paper's)")
     p.add_argument("--robot", type=str, default=None, metavar="PATH",
                    help="robot parameter file (default problems/hydroid/hydroid.toml)")
-    p.add_argument("--speed", type=str, required=True, help="average walking speed, m/s (> 0)")
+    p.add_argument("--speed", type=str, required=True, help=f"average walking speed, m/s ({MIN_SPEED} to {MAX_SPEED})")
     p.add_argument("--method", default="dt", help="dt (Hermite-Simpson, default) or spline (the paper's)")
     p.add_argument("--nodes", type=str, default="20",
                    help=f"mesh intervals (dt) or grid intervals (spline), 4 to {MAX_NODES} (default 20)")
@@ -74,12 +102,7 @@ def parse_inputs(args):
     gait = str(args.gait).upper()
     if gait not in GAITS:
         raise InputError(f"unknown gait {args.gait!r} (available: {', '.join(GAITS)})")
-    try:
-        speed = float(args.speed)
-    except ValueError:
-        raise InputError(f"--speed must be a number, got {args.speed!r}") from None
-    if not math.isfinite(speed) or speed <= 0:
-        raise InputError(f"--speed must be a finite number > 0 m/s, got {args.speed!r}")
+    speed = speed_value(args.speed)
     try:
         nodes = int(args.nodes)
     except ValueError:
@@ -93,6 +116,7 @@ def parse_inputs(args):
     w = args.max_step_width
     if w is not None and (not math.isfinite(w) or w <= 0):
         raise InputError(f"--max-step-width must be > 0 m, got {w!r}")
+    parse_toe_range(args.toe_angle_range)  # parsed whatever the gait: an option that does not apply may be wrong
     return gait, speed, nodes
 
 
@@ -156,10 +180,12 @@ def run(args: argparse.Namespace) -> int:
     from gaitopt.errors import int_option
     from gaitopt.transcription.hermite_simpson import MAX_GRADE
 
-    starts, refine = int_option(args.starts, "--starts", 1, 2), int_option(args.refine, "--refine", 0, 3)
+    starts, refine = int_option(args.starts, "--starts", 1, 2), int_option(args.refine, "--refine", 0, MAX_REFINE)
     grade = int_option(args.grade, "--grade", 0, MAX_GRADE)
-    if gait == "B":
-        parse_toe_range(args.toe_angle_range)
+    if args.guess is not None:
+        from gaitopt.inputs import check_regular
+
+        check_regular(args.guess, "--guess file", missing_ok=True)  # before the solve, and before it is opened
     label = f"{gait}-impactless" if args.impactless else gait
     # an explicit --out "" is bad input, not the default; the file is created (and removed) to prove it
     out = prove_writable(args.out if args.out is not None else default_out(label, speed, args.method))

@@ -70,3 +70,33 @@ def test_a_plan_started_mid_grid_goes_up_bisects_then_comes_down():
     assert [(r.speed, r.kind, r.continue_from) for r in reqs] == [
         (0.6, "grid", None), (0.8, "grid", 0.6), (0.7, "bisection", 0.6), (0.4, "grid", 0.6), (0.2, "grid", 0.4)]
     assert (vmax, vfail) == (0.7, 0.8)
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("0.2:inf:0.1", "not a walking speed"),  # before: OverflowError traceback
+    ("inf", "not a walking speed"),  # before: accepted, then points/A_inf.json and a ValueError traceback
+    ("0.1:1e9:1e-9", "not a walking speed"),  # before: hung, building 1e18 speeds
+    ("0.2:2.4:0.0002", "more than 1000 speeds"),  # before: 11001 points accepted
+    ("0.2:2.4:0.00001", "STEP >= 0.0001"),  # finer than the store's 0.1 mm/s: speeds repeated
+    ("nan", "not a walking speed"),
+    ("1e308", "not a walking speed"),
+    ("0.2:5.1:0.1", "not a walking speed"),
+    ("0.005", "not a walking speed"),
+    ("1:2", "LO:HI:STEP"),
+    (",".join(f"{0.01 + 0.001 * i:.3f}" for i in range(1001)), "more than 1000 speeds"),
+])
+def test_parse_speeds_bounds(text, needle):
+    with pytest.raises(InputError) as err:
+        parse_speeds(text)
+    msg = str(err.value)
+    assert needle in msg and "--speeds" in msg and "\n" not in msg and len(msg) < 200, msg
+
+
+def test_parse_speeds_accepts_its_bounds():
+    from gaitopt.solve.cli import MAX_SPEED, MIN_SPEED
+    from gaitopt.sweep.plan import MAX_SPEEDS
+
+    assert parse_speeds(f"{MIN_SPEED},{MAX_SPEED}") == [MIN_SPEED, MAX_SPEED]
+    speeds = parse_speeds("0.01:1.008:0.001,1.009")  # 999 + 1
+    assert len(speeds) == MAX_SPEEDS == 1000 and speeds[-1] == 1.009
+    assert len(parse_speeds("0.2:0.2001:0.0001")) == 2

@@ -96,3 +96,88 @@ def test_bad_input_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all(line.startswith("gaitopt: error: ") for line in err)
     assert not (tmp_path / "sweep.csv").exists()
+
+
+# --- issue 18, cause 4: concurrent sweeps, orphan workers (the fake start runner: no solve) ----------
+
+FAKE = ["--gaits", "A", "--starts", "1", "--nodes", "6", "--stop-after", "1", "--tol", "2.5"]
+
+
+def _fake_sweep(args, start_s=0.0, **kw):
+    import sweep_fakes
+
+    env = {**os.environ, "FAKE_START_S": str(start_s)}
+    return subprocess.Popen([sys.executable, "-c", sweep_fakes.DRIVER, "sweep", *FAKE, *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def test_two_sweeps_into_one_store_both_complete(tmp_path):
+    """Before: two sweeps into one --out (speeds 0.9 and 0.95) both exited 0 and the CSV held only the
+    0.95 row. Now the second waits for the first's lock, then adds its row to the first's."""
+    out = tmp_path / "sweep"
+    first = _fake_sweep(["--speeds", "0.9", "--workers", "1", "--out", str(out)], start_s=3.0)
+    try:
+        deadline = time.monotonic() + 60
+        lock = out / "sweep.lock"
+        while not (lock.is_file() and lock.read_text().strip() == str(first.pid)) and time.monotonic() < deadline:
+            assert first.poll() is None, first.communicate()
+            time.sleep(0.02)
+        second = _fake_sweep(["--speeds", "0.95", "--workers", "1", "--out", str(out)])
+        _, err2 = second.communicate(timeout=120)
+        _, err1 = first.communicate(timeout=120)
+    finally:
+        first.kill()
+        first.wait()
+    assert first.returncode == 0, err1
+    assert second.returncode == 0, err2
+    assert f"being written by another sweep (pid {first.pid}); waiting" in err2
+    rows = read_csv(out / "sweep.csv")
+    assert [(r["gait"], r["speed"], r["status"]) for r in rows] == [("A", "0.9", "optimal"), ("A", "0.95", "optimal")]
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").is_file(), reason="needs Linux /proc")
+def test_workers_end_when_the_driver_is_killed(tmp_path):
+    """Before: kill -9 of the driver left its workers and the resource tracker alive, asleep on a pipe,
+    290 MB each, for as long as anyone waited. Now they end within seconds of it."""
+    driver = _fake_sweep(["--speeds", "1.0", "--starts", "2", "--workers", "2", "--out", str(tmp_path / "sweep")],
+                         start_s=120.0, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while len(_children(driver.pid)) < 3 and time.monotonic() < deadline:  # 2 workers + the resource tracker
+            assert driver.poll() is None, driver.communicate()
+            time.sleep(0.05)
+        time.sleep(1.0)  # the workers are in their starts (120 s each)
+        procs = _children(driver.pid)
+        assert len(procs) >= 3, procs
+        os.kill(driver.pid, signal.SIGKILL)
+        driver.wait()
+        t0 = time.monotonic()
+        while any(_alive(p) for p in procs) and time.monotonic() - t0 < 5.0:
+            time.sleep(0.05)
+        left = [p for p in procs if _alive(p)]
+        assert not left, f"alive {time.monotonic() - t0:.1f} s after the driver's kill -9: {left}"
+    finally:
+        try:
+            os.killpg(driver.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        driver.wait()

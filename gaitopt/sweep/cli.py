@@ -65,65 +65,101 @@ def add_parser(subparsers) -> None:
     r.set_defaults(handler=run_report_cmd)
 
 
-def _grade(text) -> int:
+#: most local worker processes: at most gaits x starts starts are ever in flight, and more processes than
+#: cores only compete for them (each holds its own models and NLPs, about 300 MB)
+MAX_WORKERS = 256
+#: most Ipopt iterations per stage: Ipopt's max_iter is a C int; 100,000 iterations of the largest mesh
+#: would take days, and the pipeline's stages converge in hundreds
+MAX_ITER = 100_000
+
+
+def _int(text, name, lo, hi=None) -> int:
     from gaitopt.errors import int_option
-    from gaitopt.transcription.hermite_simpson import MAX_GRADE
 
-    return int_option(text, "--grade", 0, MAX_GRADE)
+    return int_option(text, name, lo, hi)
 
 
-def _int(text, name, lo) -> int:
-    from gaitopt.errors import int_option
+def _float(value, name: str, lo: float, strict: bool = True) -> float:
+    from gaitopt.errors import InputError
 
-    return int_option(text, name, lo)
+    ok = math.isfinite(value) and (value > lo if strict else value >= lo)
+    if not ok:
+        raise InputError(f"{name} must be {'>' if strict else '>='} {lo:g}, got {value!r}")
+    return value
+
+
+def _check_out(out: Path) -> None:
+    """The sweep directory: an existing directory (a store to complete) or a new one whose parent
+    exists and can hold it (proved by creating and removing a file there); nothing is created."""
+    from gaitopt.errors import InputError
+    from gaitopt.io import prove_writable
+
+    try:
+        if out.is_dir():
+            prove_writable(out / "sweep.csv")
+            return
+        if out.exists() or out.is_symlink():
+            raise InputError(f"--out {out} exists and is not a directory")
+        if not out.parent.is_dir():
+            raise InputError(f"--out {out}: its parent directory does not exist")
+    except OSError as e:  # a name too long, a loop of links
+        raise InputError(f"cannot use --out {out}: {e.strerror or e}") from None
+    prove_writable(out.parent / f"{out.name}.sweep.csv")
 
 
 def config_from_args(args):
-    """Validate the command line (InputError, one line) and build the SweepConfig."""
+    """Validate the whole command line (InputError, one line) and build the SweepConfig. Nothing is
+    created: the sweep directory is made by :func:`gaitopt.sweep.runner.run_sweep`, after the seeds and
+    the scheduler (the checks that need them) have been checked too. The bounds of the options that
+    ``gaitopt solve`` has too (nodes, refine, grade, speed) are the solve's own constants."""
     import os
 
     from gaitopt.errors import InputError
+    from gaitopt.inputs import check_regular
     from gaitopt.provenance import repo_root
-    from gaitopt.sweep.plan import parse_speeds
+    from gaitopt.robot.model import default_params_path, load_biped
+    from gaitopt.solve.cli import MAX_NODES, MAX_REFINE
+    from gaitopt.sweep.plan import MAX_SPEEDS, MAX_STARTS, parse_speeds
     from gaitopt.sweep.runner import SweepConfig
     from gaitopt.sweep.tasks import GAIT_VARIANTS
+    from gaitopt.transcription.hermite_simpson import MAX_GRADE
 
     gaits = list(dict.fromkeys(args.gaits))
     bad = [g for g in gaits if g not in GAIT_VARIANTS]
     if bad:
         raise InputError(f"unknown gait(s) {', '.join(bad)} (available: {', '.join(GAIT_VARIANTS)})")
     speeds = parse_speeds(args.speeds)
-    nodes = _int(args.nodes, "--nodes", 4)
-    starts = _int(args.starts, "--starts", 1)
-    workers = _int(args.workers, "--workers", 1) if args.workers is not None else (os.cpu_count() or 1)
-    if not (math.isfinite(args.tol) and args.tol > 0):
-        raise InputError(f"--tol must be > 0 m/s, got {args.tol!r}")
-    if not (math.isfinite(args.clearance) and args.clearance >= 0):
-        raise InputError(f"--clearance must be >= 0 m, got {args.clearance!r}")
+    nodes = _int(args.nodes, "--nodes", 4, MAX_NODES)
+    starts = _int(args.starts, "--starts", 1, MAX_STARTS)
+    workers = _int(args.workers, "--workers", 1, MAX_WORKERS) if args.workers is not None else (os.cpu_count() or 1)
+    max_iter = _int(args.max_iter, "--max-iter", 1, MAX_ITER)
+    stop_after = _int(args.stop_after, "--stop-after", 1, MAX_SPEEDS)
+    refine = _int(args.refine, "--refine", 0, MAX_REFINE)
+    grade = _int(args.grade, "--grade", 0, MAX_GRADE)
+    tol = _float(args.tol, "--tol (m/s)", 0.0)
+    clearance = _float(args.clearance, "--clearance (m)", 0.0, strict=False)
     w = args.max_step_width
-    if w is not None and not (math.isfinite(w) and w > 0):
-        raise InputError(f"--max-step-width must be > 0 m, got {w!r}")
-    robot = None
-    if args.robot:
-        robot = str(Path(args.robot).resolve())
-        if not Path(robot).is_file():
-            raise InputError(f"robot file not found: {args.robot}")
-    out = Path(args.out) if args.out else repo_root() / "results" / "sweep"
-    if not out.parent.is_dir():
-        raise InputError(f"output directory's parent does not exist: {out.parent}")
-    out.mkdir(exist_ok=True)
+    if w is not None:
+        _float(w, "--max-step-width (m)", 0.0)
     seeds = {}
     for item in args.seed:
         g, sep, f = str(item).partition("=")
         if not sep or g not in gaits:
-            raise InputError(f"--seed must be GAIT=FILE with GAIT one of {', '.join(gaits)}, got {item!r}")
-        if not Path(f).is_file():
-            raise InputError(f"--seed file not found: {f}")
-        seeds[g] = str(Path(f).resolve())
-    options = {"clearance": args.clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
-    return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options,
-                       _int(args.max_iter, "--max-iter", 1), _int(args.stop_after, "--stop-after", 1), args.tol, seeds,
-                       args.compile, _int(args.refine, "--refine", 0), _grade(args.grade))
+            raise InputError(f"--seed must be GAIT=FILE with GAIT one of {', '.join(gaits)}, got {str(item)[:80]!r}")
+        seeds[g] = str(check_regular(f, "--seed file").resolve())
+    robot = str(check_regular(args.robot, "robot file").resolve()) if args.robot else None
+    load_biped(robot or default_params_path())  # the robot's files parse (a bad one would fail every point)
+    if args.compile:
+        from gaitopt.transcription.compiled import check_cache_dir
+
+        check_cache_dir()
+    if args.out is not None and not str(args.out).strip():
+        raise InputError(f"--out is empty: {args.out!r}")
+    out = Path(args.out) if args.out else repo_root() / "results" / "sweep"
+    _check_out(out)
+    options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
+    return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
+                       stop_after, tol, seeds, args.compile, refine, grade)
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:

@@ -106,8 +106,12 @@ def plot_sweep(csv_path, out_dir=None) -> list[Path]:
     if not rows:
         raise InputError(f"{csv_path} has no rows")
     out = Path(out_dir) if out_dir else Path(csv_path).parent
-    if not out.is_dir():
-        raise InputError(f"output directory does not exist: {out}")
+    try:
+        is_dir = out.is_dir()
+    except OSError as e:  # a name too long
+        raise InputError(f"cannot use output directory {str(out)[:120]}: {e.strerror or e}") from None
+    if not is_dir:
+        raise InputError(f"output directory does not exist: {str(out)[:120]}")
     data = series(rows)
     written = []
     for name, fig in (("fig9_cost", fig9(data)), ("fig10_gait_parameters", fig10(data))):

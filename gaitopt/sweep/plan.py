@@ -19,9 +19,11 @@ warm starts.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from gaitopt.errors import InputError
+from gaitopt.sweep.tasks import GAIT_VARIANTS
 
 
 @dataclass(frozen=True)
@@ -31,28 +33,73 @@ class Request:
     continue_from: float | None  #: speed of the same gait's optimum to warm-start from, or None
 
 
+#: most grid speeds of a sweep: 1000 speeds x 3 gaits x 2 starts at 10-60 s a start is 17 hours to 4 days
+#: of one core (the paper's grid, 0.2:2.4:0.1, has 23); a longer grid is a typo, not a plan (the
+#: bisection finds each maximum speed finer than any grid)
+MAX_SPEEDS = 1000
+#: speeds are identified to 0.1 mm/s (:func:`gaitopt.sweep.store.speed_key`): a finer STEP repeats speeds
+SPEED_RESOLUTION = 1e-4
+#: cold first guesses of a point, their step length as multiples of the nominal one (:func:`starts_for`)
+STEP_FACTORS = (0.6, 1.6, 0.4, 2.0)
+#: most starts of a point (--starts): continuation or seed, cold, a cross start from each other sweep gait,
+#: the cold first guesses; more would repeat one
+MAX_STARTS = 2 + (len(GAIT_VARIANTS) - 1) + len(STEP_FACTORS)
+
+
+def _clip(text: str) -> str:
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _speed(text: str, whole: str) -> float:
+    from gaitopt.solve.cli import MAX_SPEED, MIN_SPEED
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise InputError(f"--speeds must be LO:HI:STEP or a comma-separated list of m/s, got {_clip(whole)!r}") \
+            from None
+    if not (math.isfinite(v) and MIN_SPEED <= v <= MAX_SPEED):
+        raise InputError(f"--speeds: {_clip(text.strip())!r} is not a walking speed ({MIN_SPEED} to {MAX_SPEED} m/s, "
+                         f"the bound of gaitopt solve --speed)")
+    return v
+
+
 def parse_speeds(text: str) -> list[float]:
     """Comma-separated items, each a speed or ``LO:HI:STEP`` (HI included), e.g. ``"0.2:2.4:0.1,2.8,3.2"``
-    -> sorted distinct speeds in m/s, rounded to 0.1 mm/s."""
-    speeds = []
-    try:
-        for item in str(text).split(","):
-            item = item.strip()
-            if not item:
-                continue
-            if ":" in item:
-                lo, hi, step = (float(x) for x in item.split(":"))
-                if not step > 0 or hi < lo:
-                    raise InputError(f"--speeds range {item!r} needs LO <= HI and STEP > 0")
-                n = int((hi - lo) / step + 1e-9)
-                speeds += [round(lo + i * step, 4) for i in range(n + 1)]
-            else:
-                speeds.append(round(float(item), 4))
-    except ValueError:
-        raise InputError(f"--speeds must be LO:HI:STEP or a comma-separated list of m/s, got {text!r}") from None
-    if not speeds or any(not (v > 0) for v in speeds):
-        raise InputError(f"--speeds must give speeds > 0 m/s, got {text!r}")
-    return sorted(set(speeds))
+    -> sorted distinct speeds in m/s, rounded to 0.1 mm/s. Every speed within the solve's bounds
+    (:data:`gaitopt.solve.cli.MAX_SPEED`), STEP at least :data:`SPEED_RESOLUTION`, at most
+    :data:`MAX_SPEEDS` speeds (counted before any is made); InputError with one line otherwise."""
+    text = str(text)
+    if len(text) > 100 * MAX_SPEEDS:
+        raise InputError(f"--speeds is {len(text)} characters long: at most {MAX_SPEEDS} speeds")
+    speeds: set[float] = set()
+    for item in text.split(","):
+        item = item.strip()
+        if not item:
+            continue
+        if ":" in item:
+            parts = item.split(":")
+            if len(parts) != 3:
+                raise InputError(f"--speeds range {_clip(item)!r} must be LO:HI:STEP")
+            lo, hi = _speed(parts[0], text), _speed(parts[1], text)
+            try:
+                step = float(parts[2])
+            except ValueError:
+                raise InputError(f"--speeds range {_clip(item)!r}: STEP must be a number (m/s)") from None
+            if not (math.isfinite(step) and step >= SPEED_RESOLUTION) or hi < lo:
+                raise InputError(f"--speeds range {_clip(item)!r} needs LO <= HI and STEP >= {SPEED_RESOLUTION} m/s "
+                                 "(speeds are identified to 0.1 mm/s)")
+            n = int((hi - lo) / step + 1e-9) + 1
+            if n + len(speeds) > MAX_SPEEDS:
+                raise InputError(f"--speeds gives more than {MAX_SPEEDS} speeds ({_clip(item)!r} alone is {n})")
+            speeds.update(round(lo + i * step, 4) for i in range(n))
+        else:
+            speeds.add(round(_speed(item, text), 4))
+        if len(speeds) > MAX_SPEEDS:
+            raise InputError(f"--speeds gives more than {MAX_SPEEDS} speeds")
+    if not speeds:
+        raise InputError(f"--speeds must give at least one speed (m/s), got {_clip(text)!r}")
+    return sorted(speeds)
 
 
 def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, start: float | None = None):
@@ -115,8 +162,8 @@ def starts_for(gait: str, request: Request, k: int, cross_sources: list[str], se
         cands.append(Start("seed", source_file=str(seed)))
     cands.append(Start("cold"))
     cands += [Start("cross", source_gait=g) for g in cross_sources]
-    cands += [Start("cold-step", step_factor=f) for f in (0.6, 1.6, 0.4, 2.0)]
+    cands += [Start("cold-step", step_factor=f) for f in STEP_FACTORS]
     return cands[:max(1, int(k))]
 
 
-__all__ = ["Request", "gait_plan", "parse_speeds", "starts_for"]
+__all__ = ["MAX_SPEEDS", "MAX_STARTS", "SPEED_RESOLUTION", "STEP_FACTORS", "Request", "gait_plan", "parse_speeds", "starts_for"]

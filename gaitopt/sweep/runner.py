@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -71,6 +72,10 @@ class _InlineExecutor(cf.Executor):
         return f
 
 
+#: seconds to wait for the Dask scheduler before --scheduler is refused
+SCHEDULER_TIMEOUT_S = 10.0
+
+
 def make_executor(workers: int, scheduler: str | None):
     """(executor, closer) for the run."""
     if scheduler:
@@ -79,24 +84,56 @@ def make_executor(workers: int, scheduler: str | None):
         except ImportError:
             raise InputError("--scheduler needs Dask distributed: pip install 'gaitopt[distributed]'") from None
         try:
-            client = Client(scheduler, timeout=10)
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"cannot connect to the Dask scheduler at {scheduler}: {exc}") from None
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        except Exception as exc:  # OSError, TimeoutError, ValueError (a malformed address), ...
+            msg = " ".join(str(exc).split())[:200] or type(exc).__name__
+            raise InputError(f"cannot connect to the Dask scheduler at {scheduler}: {msg}") from None
         return client.get_executor(pure=False), client.close
     if workers <= 1:
         return _InlineExecutor(), lambda: None
     import multiprocessing as mp
 
     ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
-                                initializer=_ignore_sigint)
+                                initializer=worker_init, initargs=(os.getpid(),))
     return ex, lambda: _stop_pool(ex)
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the driver (else CasADi would turn it into a failed solve, recorded)."""
+#: seconds between two checks of a worker that its driver is alive
+WATCH_S = 0.5
+
+
+def worker_init(driver: int) -> None:
+    """Initialise a local worker process of driver ``driver`` (its pid).
+
+    Workers leave Ctrl-C to the driver (else CasADi would turn it into a failed solve, recorded). And a
+    worker ends when its driver dies, however it dies: after ``kill -9`` of the driver nobody would
+    read a worker's result, yet it would sleep on the pool's pipe (hundreds of MB, for as long as anyone
+    waited), keeping the resource tracker alive too. On Linux the kernel kills the worker with the
+    driver (``prctl(PR_SET_PDEATHSIG, SIGKILL)``, which acts even while Ipopt holds the GIL; strictly,
+    with the driver's thread that submitted the start, the one that ran :func:`run_sweep`);
+    everywhere, a watchdog thread sees the driver gone (the worker's parent pid changes) within
+    :data:`WATCH_S` s and ends the worker."""
     import signal
+    import threading
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != driver:  # the driver died before the line above
+        os._exit(1)
+    threading.Thread(target=_watch_driver, args=(driver,), name="gaitopt-driver-watchdog", daemon=True).start()
+
+
+def _watch_driver(driver: int) -> None:
+    while True:
+        time.sleep(WATCH_S)
+        if os.getppid() != driver:
+            os._exit(1)
 
 
 def _stop_pool(ex) -> None:
@@ -164,61 +201,66 @@ def run_sweep(cfg: SweepConfig, stream=None) -> dict:
     missing = [g for g in cfg.gaits if GAIT_VARIANTS[g][0] not in GAITS]
     if missing:
         raise InputError(f"gait(s) {', '.join(missing)} not implemented yet (available: {', '.join(GAITS)})")
-    store = SweepStore(cfg.out, cfg.settings())
-    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol, _seed_speed(cfg.seeds.get(g))))
-              for g in cfg.gaits]
-    progress = Progress(len(cfg.gaits) * (len(cfg.speeds) + 4), cfg.workers, stream)
-    t0 = time.perf_counter()
+    # every input is checked before the store is opened (created): the seeds, the scheduler
+    seed_speeds = {g: _seed_speed(cfg.seeds.get(g)) for g in cfg.gaits}
     executor, close = make_executor(cfg.workers, cfg.scheduler)
-    futures: dict = {}  # future -> (chain, label)
     try:
-        for c in chains:
-            _advance(c, None)
-        while True:
-            progressed = True
-            while progressed:  # feed rows already in the CSV, submit what is ready
-                progressed = False
-                for i, c in enumerate(chains):
-                    if c.finished or c.inflight:
-                        continue
-                    row = store.get(c.gait, c.request.speed)
-                    if row is not None:
-                        progress.point(c.gait, c.request.speed, row, resumed=True)
-                        _advance(c, row)
-                        progressed = True
-                        continue
-                    sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
-                    if sources is None:
-                        continue  # waits for an earlier gait at this speed
-                    c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
-                    for st in c.starts:
-                        task = _task(cfg, c, st, store)
-                        c.inflight[st.label] = None
-                        futures[executor.submit(run_start, task)] = (c, st.label)
-                    progressed = True
-            if all(c.finished for c in chains):
-                break
-            if not futures:
-                raise RuntimeError("sweep scheduler stalled (no task in flight, no chain ready)")
-            done, _ = cf.wait(list(futures), return_when=cf.FIRST_COMPLETED)
-            for f in done:
-                c, label = futures.pop(f)
-                try:
-                    c.inflight[label] = f.result()
-                except Exception as exc:  # a worker died: recorded as the start's error
-                    c.inflight[label] = {"start": label, "result": None, "error": f"{type(exc).__name__}: {exc}",
-                                         "wall_time_s": 0.0}
-                if all(v is not None for v in c.inflight.values()):
-                    outcomes = [c.inflight[s.label] for s in c.starts]
-                    kept = best(outcomes)
-                    req = c.request
-                    row = store.put(c.gait, req.speed, req.kind, cfg.nodes, kept, outcomes,
-                                    {"continue_from": req.continue_from})
-                    c.inflight = {}
-                    progress.point(c.gait, req.speed, row, resumed=False)
-                    _advance(c, row)
+        with SweepStore(cfg.out, cfg.settings(), stream) as store:
+            return _run(cfg, store, executor, seed_speeds, stream)
     finally:
         close()
+
+
+def _run(cfg: SweepConfig, store: SweepStore, executor, seed_speeds: dict, stream) -> dict:
+    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol, seed_speeds[g])) for g in cfg.gaits]
+    progress = Progress(len(cfg.gaits) * (len(cfg.speeds) + 4), cfg.workers, stream)
+    t0 = time.perf_counter()
+    futures: dict = {}  # future -> (chain, label)
+    for c in chains:
+        _advance(c, None)
+    while True:
+        progressed = True
+        while progressed:  # feed rows already in the CSV, submit what is ready
+            progressed = False
+            for i, c in enumerate(chains):
+                if c.finished or c.inflight:
+                    continue
+                row = store.get(c.gait, c.request.speed)
+                if row is not None:
+                    progress.point(c.gait, c.request.speed, row, resumed=True)
+                    _advance(c, row)
+                    progressed = True
+                    continue
+                sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
+                if sources is None:
+                    continue  # waits for an earlier gait at this speed
+                c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
+                for st in c.starts:
+                    task = _task(cfg, c, st, store)
+                    c.inflight[st.label] = None
+                    futures[executor.submit(run_start, task)] = (c, st.label)
+                progressed = True
+        if all(c.finished for c in chains):
+            break
+        if not futures:
+            raise RuntimeError("sweep scheduler stalled (no task in flight, no chain ready)")
+        done, _ = cf.wait(list(futures), return_when=cf.FIRST_COMPLETED)
+        for f in done:
+            c, label = futures.pop(f)
+            try:
+                c.inflight[label] = f.result()
+            except Exception as exc:  # a worker died: recorded as the start's error
+                c.inflight[label] = {"start": label, "result": None, "error": f"{type(exc).__name__}: {exc}",
+                                     "wall_time_s": 0.0}
+            if all(v is not None for v in c.inflight.values()):
+                outcomes = [c.inflight[s.label] for s in c.starts]
+                kept = best(outcomes)
+                req = c.request
+                row = store.put(c.gait, req.speed, req.kind, cfg.nodes, kept, outcomes,
+                                {"continue_from": req.continue_from})
+                c.inflight = {}
+                progress.point(c.gait, req.speed, row, resumed=False)
+                _advance(c, row)
     wall = time.perf_counter() - t0
     summary = {c.gait: {"v_max": c.result[0], "v_fail": c.result[1]} for c in chains}
     computed = progress.done - progress.skipped
@@ -237,12 +279,22 @@ def _seed_speed(path) -> float | None:
     """A seeded gait's grid starts at its seed's speed (continuation outwards from it)."""
     if not path:
         return None
+    from gaitopt.inputs import check_regular
+    from gaitopt.solve.cli import speed_value
     from gaitopt.solve.warm import read_result
 
+    check_regular(path, "--seed file")
     try:
-        return float(read_result(path)[0]["speed"])
-    except (KeyError, TypeError, ValueError):
-        raise InputError(f"seed {path} has no speed") from None
+        speed = read_result(path)[0]["speed"]
+    except InputError as exc:
+        raise InputError(f"--seed: {exc}") from None
+    except (KeyError, TypeError, IndexError):
+        raise InputError(f"--seed file {path} has no speed") from None
+    except (ValueError, RecursionError, OverflowError) as exc:
+        raise InputError(f"--seed file {path} is not a result file ({type(exc).__name__})") from None
+    if isinstance(speed, bool) or not isinstance(speed, (int, float, str)):
+        raise InputError(f"--seed file {path}: speed {str(speed)[:40]!r} is not a number")
+    return speed_value(speed, f"--seed file {path}: speed")
 
 
 def _advance(c: _Chain, row) -> None:

@@ -6,10 +6,13 @@ Layout of a sweep directory ``OUT``::
     OUT/sweep.json           the settings of the sweep (nodes, starts, robot, options, seeds, ...):
                              a rerun must have the same, except that it may add gaits with seeds
     OUT/points/<gait>_<speed>.json   the kept start's result (``gaitopt solve``'s format) + "sweep"
+    OUT/sweep.lock           the writer's lock (:mod:`gaitopt.sweep.lock`): one sweep writes at a time
 
 A point is written when it finishes: its JSON first, then the whole CSV, each atomically (temp file +
 rename, :mod:`gaitopt.io`), so a kill at any moment leaves either the old CSV or the new one, and every
-row's JSON exists. A rerun reads the CSV, skips the points it has and merges the new rows in.
+row's JSON exists. A rerun takes the lock, reads the CSV, skips the points it has and merges the new
+rows in. Every opening checks the whole store (:mod:`gaitopt.sweep.integrity`): the sweep drops a
+damaged row and solves its point again; the readers (:func:`read_csv`) refuse a damaged store.
 
 Columns (units): speed m/s; cost N^2.m.s (the verification's); step_length, step_width m; T_flat,
 T_toe s; toe_angle_deg, twist_deg deg; vertical_impulse_share I_z / (m g T); max_violation scaled;
@@ -25,26 +28,15 @@ import csv
 import io
 import json
 import math
+import sys
 from pathlib import Path
 
 from gaitopt.errors import InputError
+from gaitopt.inputs import read_bytes
 from gaitopt.io import atomic_write_json, atomic_write_text
-
-COLUMNS = ["gait", "speed", "kind", "status", "cost", "step_length", "step_width", "T_flat", "T_toe",
-           "toe_angle_deg", "twist_deg", "vertical_impulse_share", "max_violation", "iterations",
-           "wall_time_s", "start", "return_status", "failed", "starts", "nodes", "json"]
-#: columns that differ from run to run of the same sweep (timings)
-VOLATILE = ("wall_time_s",)
-
-
-def speed_key(speed: float) -> str:
-    """Speeds are identified to 0.1 mm/s."""
-    return f"{float(speed):.4f}"
-
-
-def point_name(gait: str, speed: float) -> str:
-    return f"points/{gait}_{speed_key(speed)}.json"
-
+from gaitopt.sweep.integrity import read_manifest, scan
+from gaitopt.sweep.layout import COLUMNS, VOLATILE, point_name, speed_key
+from gaitopt.sweep.lock import LOCK_NAME, StoreLock
 
 def _num(x) -> str:
     if x is None:
@@ -55,6 +47,11 @@ def _num(x) -> str:
         return str(x)
     x = float(x)
     return repr(x) if math.isfinite(x) else ""
+
+
+def _line(text) -> str:
+    """A text value on one line (the store writes one row per line: gaitopt.sweep.integrity)."""
+    return " ".join(str(text).split())
 
 
 def row_of(gait: str, speed: float, kind: str, nodes: int, kept: dict, outcomes: list[dict], json_rel: str) -> dict:
@@ -74,23 +71,27 @@ def row_of(gait: str, speed: float, kind: str, nodes: int, kept: dict, outcomes:
         "twist_deg": _num(r.get("twist_deg")), "vertical_impulse_share": _num(r.get("vertical_impulse_share")),
         "max_violation": _num(r.get("max_violation")), "iterations": _num(iterations),
         "wall_time_s": _num(round(sum(float(o.get("wall_time_s", 0.0)) for o in outcomes), 3)),
-        "start": kept["start"], "return_status": solver.get("return_status", ""), "failed": failed,
-        "starts": starts, "nodes": str(int(solver.get("nodes", nodes))), "json": json_rel,  # refined: its mesh
+        "start": _line(kept["start"]), "return_status": _line(solver.get("return_status", "")),
+        "failed": _line(failed), "starts": _line(starts), "nodes": str(int(solver.get("nodes", nodes))), "json": json_rel,  # refined: its mesh
     }
     return row
 
 
 def read_csv(path) -> list[dict]:
-    """Rows of a sweep CSV (strings); InputError if it is not one."""
+    """The rows (strings) of the sweep CSV ``path``, after checking the whole store it belongs to (its
+    directory: :func:`gaitopt.sweep.integrity.scan`); InputError (one line) if it is not a sweep CSV or
+    any row is damaged, naming the first damaged row. For ``gaitopt report`` and ``plot-sweep``: a
+    damaged row is never drawn nor counted."""
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"sweep CSV not found: {p}")
-    with p.open(newline="", encoding="utf-8") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in ("gait", "speed", "status", "cost") if c not in (reader.fieldnames or [])]
-        if missing:
-            raise InputError(f"{p} is not a sweep CSV (missing columns: {', '.join(missing)})")
-        return list(reader)
+    found = scan(p.parent, p)
+    if (p.parent / "sweep.json").exists():
+        read_manifest(p.parent / "sweep.json")
+    if found.damaged:
+        first, n = found.damaged[0], len(found.damaged)
+        more = f" ({n} damaged rows)" if n > 1 else ""
+        raise InputError(f"damaged sweep store: {first.message(p)}{more}; `gaitopt sweep --out {p.parent}` with "
+                         "the sweep's options drops the damaged rows and re-solves their points")
+    return found.rows
 
 
 def csv_text(rows: list[dict]) -> str:
@@ -103,45 +104,95 @@ def csv_text(rows: list[dict]) -> str:
 
 
 class SweepStore:
-    """A sweep directory: its rows keyed by (gait, speed_key), its settings, its points' JSON."""
+    """A sweep directory open for writing: its rows keyed by (gait, speed_key), its settings, its points'
+    JSON. Opening it creates the directory if needed (its parent must exist), takes the store's lock
+    (:class:`gaitopt.sweep.lock.StoreLock`: a second writer waits), checks the settings against
+    ``sweep.json`` and the whole store (:func:`gaitopt.sweep.integrity.scan`). A damaged row is dropped,
+    with one line on ``stream`` (default stderr) naming it, and the CSV rewritten without it: its point
+    is then computed again, as if it had never been. Damage of the store itself (a CSV that is not a
+    sweep CSV, a ``sweep.json`` that is not JSON, or none beside a CSV) is refused (InputError) and
+    nothing is written. :meth:`close` (or the end of a ``with`` block) releases the lock."""
 
-    def __init__(self, out, settings: dict | None = None):
+    def __init__(self, out, settings: dict, stream=None):
         self.out = Path(out)
         self.csv = self.out / "sweep.csv"
         self.rows: dict[tuple[str, str], dict] = {}
-        if not self.out.is_dir():
-            raise InputError(f"sweep output directory does not exist: {self.out}")
+        self.stream = stream
+        created = _make_dir(self.out)
+        self.lock = StoreLock(self.out, stream)
+        try:
+            self.lock.acquire()
+            self._open(settings)
+        except BaseException:
+            self.lock.release()
+            if created:
+                _remove_new_dir(self.out)
+            raise
+
+    def _open(self, settings: dict) -> None:
         manifest = self.out / "sweep.json"
-        if settings is not None:
-            merged = dict(settings)
-            if manifest.is_file():
-                old = json.loads(manifest.read_text(encoding="utf-8"))
-                diff = sorted(k for k in set(old) | set(settings)
-                              if k != "seeds" and old.get(k) != settings.get(k))
-                seeds_old, seeds_new = old.get("seeds", {}), settings.get("seeds", {})
-                diff += [f"seed of {g}" for g in sorted(set(seeds_old) & set(seeds_new))
-                         if seeds_old[g] != seeds_new[g]]
-                if diff:
-                    raise InputError(f"{self.out} holds a sweep with other settings ({', '.join(diff)}: "
-                                     f"{[old.get(k) for k in diff]} there, {[settings.get(k) for k in diff]} "
-                                     "asked); use another --out")
-                merged["seeds"] = {**seeds_old, **seeds_new}  # a rerun may add gaits with their seeds
-            if not manifest.is_file() or merged != old:
-                atomic_write_json(manifest, merged)
-        (self.out / "points").mkdir(exist_ok=True)
-        if self.csv.is_file():
-            for r in read_csv(self.csv):
-                self.rows[(r["gait"], speed_key(float(r["speed"])))] = r
+        merged = dict(settings)
+        old = None
+        if manifest.exists():
+            old = read_manifest(manifest)
+            diff = sorted(k for k in set(old) | set(settings) if k != "seeds" and old.get(k) != settings.get(k))
+            seeds_old, seeds_new = old.get("seeds", {}), settings.get("seeds", {})
+            if not isinstance(seeds_old, dict):
+                diff.append("seeds")
+                seeds_old = {}
+            diff += [f"seed of {g}" for g in sorted(set(seeds_old) & set(seeds_new)) if seeds_old[g] != seeds_new[g]]
+            if diff:
+                raise InputError(f"{self.out} holds a sweep with other settings ({', '.join(diff)}: "
+                                 f"{_clip([old.get(k) for k in diff])} there, {_clip([settings.get(k) for k in diff])} "
+                                 "asked); use another --out")
+            merged["seeds"] = {**seeds_old, **seeds_new}  # a rerun may add gaits with their seeds
+        elif self.csv.exists():
+            raise InputError(f"{manifest} missing beside {self.csv}: the settings of its rows are unknown; restore it "
+                             "or use another --out")
+        points = self.out / "points"
+        if points.exists() and not points.is_dir():
+            raise InputError(f"{points} is not a directory: not a sweep store; use another --out")
+        found = scan(self.out) if self.csv.exists() else None
+        # checked: now write
+        if old is None or merged != old:
+            atomic_write_json(manifest, merged)
+        points.mkdir(exist_ok=True)
+        if found is None:
+            return
+        for r in found.rows:
+            self.rows[(r["gait"], speed_key(float(r["speed"])))] = r
+        for d in found.damaged:
+            print(f"gaitopt: warning: damaged sweep store: {d.message(self.csv)}; row dropped (its point will be "
+                  "solved again)", file=self.stream or sys.stderr, flush=True)
+        if found.damaged:
+            atomic_write_text(self.csv, csv_text(list(self.rows.values())))
+
+    def close(self) -> None:
+        """Release the store's lock (the store cannot be written after)."""
+        self.lock.release()
+
+    def __enter__(self) -> "SweepStore":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def get(self, gait: str, speed: float) -> dict | None:
         return self.rows.get((gait, speed_key(speed)))
 
     def load_point(self, row: dict) -> dict:
-        return json.loads((self.out / row["json"]).read_text(encoding="utf-8"))
+        """The point file of a row of this store (checked when the store was opened, or written by it)."""
+        path = self.out / point_name(row["gait"], float(row["speed"]))
+        try:
+            return json.loads(read_bytes(path, "point file").decode("utf-8"))
+        except (UnicodeDecodeError, ValueError, RecursionError) as e:
+            raise InputError(f"{path} is damaged ({type(e).__name__}); rerun the sweep to solve it again") from None
 
     def put(self, gait: str, speed: float, kind: str, nodes: int, kept: dict, outcomes: list[dict],
             extra: dict) -> dict:
         """Write the point's JSON, then the CSV with its row merged in (both atomic); return the row."""
+        if self.lock.fd is None:
+            raise RuntimeError(f"sweep store {self.out} is closed")
         rel = point_name(gait, speed)
         body = dict(kept["result"]) if kept.get("result") else {"gait": gait, "speed": speed, "status": "error"}
         body["sweep"] = {"gait": gait, "kind": kind, "start": kept["start"], "error": kept.get("error"), **extra,
@@ -161,4 +212,36 @@ class SweepStore:
         return row
 
 
-__all__ = ["COLUMNS", "VOLATILE", "SweepStore", "read_csv", "row_of", "speed_key", "csv_text"]
+def _clip(x, n: int = 120) -> str:
+    text = str(x)
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def _make_dir(out: Path) -> bool:
+    """Create the store's directory if it does not exist (not its parents); whether it was created."""
+    try:
+        if out.is_dir():
+            return False
+        if out.exists():
+            raise InputError(f"sweep output {out} exists and is not a directory")
+        if not out.parent.is_dir():
+            raise InputError(f"sweep output directory's parent does not exist: {out.parent}")
+        out.mkdir()
+        return True
+    except FileExistsError:  # made meanwhile by another sweep
+        return False
+    except OSError as e:
+        raise InputError(f"cannot create sweep output directory {out}: {e.strerror or e}") from None
+
+
+def _remove_new_dir(out: Path) -> None:
+    """Remove a store directory this process has just made, if it holds nothing but the lock file."""
+    try:
+        if {p.name for p in out.iterdir()} <= {LOCK_NAME}:
+            (out / LOCK_NAME).unlink(missing_ok=True)
+            out.rmdir()
+    except OSError:
+        pass
+
+
+__all__ = ["COLUMNS", "VOLATILE", "SweepStore", "read_csv", "row_of", "speed_key", "point_name", "csv_text"]

@@ -103,10 +103,10 @@ def no_solve(monkeypatch):
 @pytest.mark.parametrize("speed", ["1e20", "1e300", "inf", "-inf", "5.001", "0.0099", "1" + "0" * 400, "1e-300"])
 def test_speed_is_bounded(tmp_path, capsys, no_solve, speed):
     """Before: --speed 1e20 asked the first guess for 581 GiB, 1e300 was a traceback."""
-    from gaitopt.solve.cli import MAX_SPEED, MIN_SPEED
-
     assert main(["solve", f"--speed={speed}", "--out", str(tmp_path / "r.json")]) == 2
     err = capsys.readouterr().err
+    from gaitopt.solve.cli import MAX_SPEED, MIN_SPEED
+
     assert err.count("\n") == 1 and "--speed" in err and f"{MIN_SPEED} to {MAX_SPEED} m/s" in err, err
     assert len(err) < 200 and list(tmp_path.iterdir()) == []
 

@@ -201,7 +201,7 @@ def _param(raw, where: str, positive: bool = False,
     if not finite:
         shown = repr(v) if len(repr(v)) <= 40 else repr(v)[:37] + "..."
         raise InputError(f"{where}.value: expected a finite number, got {shown}")
-    if positive and v <= 0:
+    if (positive or (within is not None and within[0] > 0)) and v <= 0:
         raise InputError(f"{where}.value: must be > 0, got {v!r}")
     if within is not None and not within[0] <= v <= within[1]:
         raise InputError(f"{where}.value: must be in [{within[0]:.6g}, {within[1]:.6g}], got {v!r}")

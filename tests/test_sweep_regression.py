@@ -6,8 +6,7 @@ import functools
 
 import pytest
 
-import json
-
+from gaitopt.result import ResultFile
 from gaitopt.sweep.regression import NODES, TOLERANCE, committed_results, read_table, resolve
 
 RESULTS = committed_results()
@@ -45,9 +44,9 @@ def calibrated_gait_a() -> dict:
     """The coarse re-solve of the committed gait A at 1 m/s, which must be the calibrated robot's."""
     if CALIBRATED_A is None:
         pytest.skip("no committed results/gait_A_1.00.json")
-    d = json.loads(CALIBRATED_A.read_text(encoding="utf-8"))
-    assert d["model"]["params"] == "problems/hydroid/hydroid.toml" and d["speed"] == 1.0
-    assert not d["options"]["impactless"] and d["options"]["max_step_width"] is None
+    rf = ResultFile.load(CALIBRATED_A)
+    assert rf.model.params == "problems/hydroid/hydroid.toml" and rf.speed == 1.0
+    assert not rf.spec.impactless and rf.spec.max_step_width is None
     return resolved(CALIBRATED_A)
 
 

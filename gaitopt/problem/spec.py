@@ -21,10 +21,13 @@ from gaitopt.errors import InputError
 GAIT_NAMES = ("A", "B")
 #: deg, the paper's bounds on gait B's final toe angle (Section IV-A)
 DEFAULT_TOE_ANGLE_RANGE = (5.0, 45.0)
-#: m/s, the largest speed a problem accepts: 5 m/s is beyond any biped walking (the paper's
-#: Hydroid reaches 2.3 m/s; humans switch to running near 2 m/s); larger values only make the first
-#: guess's step and the mesh meaningless (``--speed 1e20`` once tried to allocate 581 GiB)
-MAX_SPEED = 5.0
+#: bounds of a walking speed (m/s). Walking (a foot always on the ground) is bounded by the Froude
+#: number v^2 / (g l) < 1 of the stance leg, a pendulum of length l that gravity must hold on the
+#: ground: 2.4 m/s for the Hydroid's 0.6 m leg (the paper's fastest point), 3 m/s for an adult's 0.9 m;
+#: race walkers reach 4.4 m/s. 5 m/s is above all of them. (Unbounded, 1e20 m/s asked the first guess
+#: for a 3.9e9 m step, 581 GiB.) Below 1 cm/s a step within the phases' duration bounds (at most
+#: 2.5 s) is shorter than 2.5 cm: standing, not walking.
+MIN_SPEED, MAX_SPEED = 0.01, 5.0
 
 
 @dataclass(frozen=True)
@@ -125,15 +128,15 @@ class GaitSpec:
 
 
 def check_speed(speed) -> float:
-    """``speed`` as a float in (0, MAX_SPEED] m/s; InputError otherwise."""
+    """``speed`` as a float in [MIN_SPEED, MAX_SPEED] m/s; InputError otherwise."""
     if isinstance(speed, bool):
         raise InputError(f"speed must be a number, got {speed!r}")
     try:
         v = float(speed)
     except (TypeError, ValueError, OverflowError):
         raise InputError(f"speed must be a number, got {speed!r}") from None
-    if not math.isfinite(v) or not 0 < v <= MAX_SPEED:
-        raise InputError(f"speed must be > 0 and at most {MAX_SPEED:g} m/s, got {speed!r}")
+    if not math.isfinite(v) or not MIN_SPEED <= v <= MAX_SPEED:
+        raise InputError(f"speed must be {MIN_SPEED} to {MAX_SPEED} m/s (walking speeds), got {speed!r}")
     return v
 
 
@@ -166,4 +169,5 @@ def _flag(x, name: str) -> bool:
     return x
 
 
-__all__ = ["GaitSpec", "GAIT_NAMES", "DEFAULT_TOE_ANGLE_RANGE", "MAX_SPEED", "check_speed", "check_toe_range"]
+__all__ = ["GaitSpec", "GAIT_NAMES", "DEFAULT_TOE_ANGLE_RANGE", "MIN_SPEED", "MAX_SPEED", "check_speed",
+           "check_toe_range"]

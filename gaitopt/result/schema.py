@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import stat
 import sys
 from pathlib import Path
 
@@ -43,21 +42,20 @@ def read_json(path, what: str = "result file"):
 
 
 def _read_json(p: Path, what: str):
+    from gaitopt.inputs import check_regular, read_bytes
+
     try:
-        st = os.stat(p)
-    except FileNotFoundError:
-        raise InputError(f"{what} not found: {p}") from None
-    except OSError as e:
-        raise InputError(f"cannot read {what} {p}: {e.strerror or e}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise InputError(f"{what} {p} is not a regular file")
-    if st.st_size > MAX_BYTES:
-        raise InputError(f"{what} {p} is larger than {_size(MAX_BYTES)}")
-    try:
-        with open(p, "rb") as f:
-            data = f.read(MAX_BYTES + 1)
+        check_regular(p, what)
+        if os.stat(p).st_size > MAX_BYTES:
+            raise InputError(f"{what} {p} is larger than {_size(MAX_BYTES)}")
+        data = read_bytes(p, what, MAX_BYTES + 1)  # regular files only, opened without blocking
         if len(data) > MAX_BYTES:  # grew since the check
             raise InputError(f"{what} {p} is larger than {_size(MAX_BYTES)}")
+    except InputError as e:
+        if "not found" in str(e):
+            raise InputError(f"{what} not found: {p}") from None
+        raise
+    try:
         doc = json.loads(data.decode("utf-8"), parse_int=_int)
     except UnicodeDecodeError:
         raise InputError(f"{p}: not a UTF-8 text file") from None

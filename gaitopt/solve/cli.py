@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from gaitopt.problem.spec import MAX_SPEED as _MAX_SPEED
+from gaitopt.problem.spec import MIN_SPEED as _MIN_SPEED
 from gaitopt.transcription.mesh import MAX_INTERVALS
 
 #: largest --nodes (the mesh's limit, :data:`gaitopt.transcription.mesh.MAX_INTERVALS`): building the dt
@@ -18,6 +20,29 @@ from gaitopt.transcription.mesh import MAX_INTERVALS
 #: interval: 100,000 would need tens of GB)
 MAX_NODES = MAX_INTERVALS
 MAX_REFINE = 3  #: largest --refine
+#: bounds of a walking speed (m/s): :data:`gaitopt.problem.spec.MIN_SPEED` and ``MAX_SPEED``
+MIN_SPEED, MAX_SPEED = _MIN_SPEED, _MAX_SPEED
+
+
+def speed_value(text, option: str = "--speed") -> float:
+    """The speed ``text`` (m/s) of command-line option ``option``, within [MIN_SPEED, MAX_SPEED];
+    InputError with a one-line message otherwise."""
+    import math
+
+    from gaitopt.errors import InputError
+
+    try:
+        speed = float(text)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{option} must be a number (m/s), got {_clip(text)!r}") from None
+    if not (math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED):
+        raise InputError(f"{option} must be {MIN_SPEED} to {MAX_SPEED} m/s (walking speeds), got {_clip(text)}")
+    return speed
+
+
+def _clip(text) -> str:
+    text = str(text)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def default_out(label: str, speed: float, method: str) -> Path:
@@ -38,13 +63,13 @@ def add_parser(subparsers) -> None:
                    help="gait B: bounds of the final toe angle, deg (default 5:45, the paper's)")
     p.add_argument("--robot", type=str, default=None, metavar="PATH",
                    help="robot parameter file (default $GAITOPT_ROBOT, else problems/hydroid/hydroid.toml)")
-    p.add_argument("--speed", type=str, required=True, help="average walking speed, m/s (> 0, at most 5)")
+    p.add_argument("--speed", type=str, required=True, help=f"average walking speed, m/s ({MIN_SPEED} to {MAX_SPEED})")
     p.add_argument("--method", default="dt", help="dt (Hermite-Simpson, default) or spline (the paper's)")
     p.add_argument("--nodes", type=str, default="20",
                    help=f"mesh intervals per phase (dt) or grid intervals (spline), 4 to {MAX_NODES} (default 20)")
     p.add_argument("--starts", type=str, default="2",
-                   help="dt starts of the flat-foot stage: 2 (default) from the paper's splines and from the first "
-                        "guess, the better verified optimum kept (gait B starts from it); 1: the splines only")
+                   help="cold starts of the flat-foot stage (2, default: two barrier settings, in parallel on two "
+                        "cores; the better verified optimum kept, gait B starts from it; 1: one)")
     p.add_argument("--refine", type=str, default="1",
                    help="refinements of the mesh where the fine-grid verification fails, if Ipopt converged "
                         f"(0 to {MAX_REFINE}, default 1)")
@@ -72,21 +97,17 @@ def parse_spec(args):
     """The :class:`~gaitopt.problem.spec.GaitSpec` of the command line (every option parsed, also one
     that does not apply, so that a wrong one is refused); InputError with a one-line message."""
     from gaitopt.errors import InputError
-    from gaitopt.problem.spec import GAIT_NAMES, GaitSpec, check_speed, check_toe_range
+    from gaitopt.problem.spec import GAIT_NAMES, GaitSpec, check_toe_range
 
     gait = str(args.gait).upper()
     if gait not in GAIT_NAMES:
         raise InputError(f"unknown gait {args.gait!r} (available: {', '.join(GAIT_NAMES)})")
-    try:
-        speed = check_speed(args.speed)
-    except InputError as e:
-        raise InputError(f"--speed: {e}") from None
+    speed = speed_value(args.speed)
     toe = None
-    if args.toe_angle_range is not None:
-        toe = parse_toe_range(args.toe_angle_range)
+    if args.toe_angle_range is not None:  # parsed whatever the gait: an option that does not apply may be wrong
+        toe = check_toe_range(parse_toe_range(args.toe_angle_range)) if gait == "B" else None
         if gait != "B":
-            raise InputError(f"--toe-angle-range applies only to gait B, not gait {gait}")
-        check_toe_range(toe)
+            parse_toe_range(args.toe_angle_range)
     opts = dict(clearance=_float(args.clearance, "--clearance"), trunk_roll_zero=args.trunk_roll_zero,
                 impactless=args.impactless, toe_angle_range=toe,
                 max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"))

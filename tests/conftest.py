@@ -44,3 +44,30 @@ def script():
         return mod
 
     return load
+
+
+@pytest.fixture
+def no_solve(monkeypatch):
+    """Make any solve fail loudly: the tests using it must be decided before the solve starts."""
+    import gaitopt.solve.pipeline as pipeline
+
+    def solve_gait(*args, **kwargs):
+        raise AssertionError("the solve started")
+
+    monkeypatch.setattr(pipeline, "solve_gait", solve_gait)
+
+
+@pytest.fixture
+def one_line_error(capsys):
+    """``one_line_error()``: the captured stderr, asserted to be one ``gaitopt: error:`` line."""
+    def read() -> str:
+        err = capsys.readouterr().err
+        assert err.startswith("gaitopt: error: ") and err.count("\n") == 1, err
+        return err
+
+    return read
+
+
+def tree(d) -> list[str]:
+    """The names of every file and directory under ``d``, sorted."""
+    return sorted(p.name for p in d.rglob("*"))

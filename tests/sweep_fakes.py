@@ -5,7 +5,6 @@ run with ``python -c`` (:data:`DRIVER`), which find it on the sys.path that mult
 them."""
 
 import os
-import sys
 import time
 from dataclasses import replace
 from functools import lru_cache

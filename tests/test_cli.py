@@ -181,11 +181,16 @@ SOLVE_INTO_CLOSED_STDOUT = """
 import sys, types
 import gaitopt.solve.pipeline as pipeline
 
-def solve_gait(problem, progress=None, **kwargs):
+def solve_gait(problem, pipeline=None, guess=None, context=None):
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.transcription.methods import MethodSpec
+
     result = types.SimpleNamespace(status="optimal", iterations=3, wall_time=0.2, cost=1.0)
-    stage = types.SimpleNamespace(gait="A", method="dt", nodes=4, warm=False, build_time=0.1, result=result)
+    stage = types.SimpleNamespace(gait="A", method=MethodSpec("dt", 4), start=StartKind.FIRST_GUESS, nodes=4,
+                                  warm=False, build_time=0.1, result=result, elastic_scale=1.0)
     for _ in range(100):
-        progress(stage)
+        print("stage line", flush=True)  # what a stage prints, into the closed stdout
+        context.progress(stage)
     raise SystemExit(99)  # never: the closed stdout stops the command at the first stage line
 
 pipeline.solve_gait = solve_gait
@@ -223,3 +228,42 @@ def test_a_closed_stdout_ends_quietly(tmp_path, command):
     done = _with_closed_stdout(argv)
     assert done.returncode in (0, 141) and done.stderr == "", (done.returncode, done.stderr[-2000:])
     assert not (tmp_path / "r.json").exists()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["solve", "--gait", "A"], "--speed"),
+    (["solve", "--speed", "1.0", "--clearance", "abc"], "--clearance"),
+    (["solve", "--speed", "1.0", "--max-step-width", "w"], "--max-step-width"),
+    (["solve", "--speed", "1.0", "--bogus"], "--bogus"),
+    (["plot"], "PATH"),
+    (["model", "--robot"], "--robot"),
+    (["no-such-command"], "invalid choice"),
+])
+def test_usage_errors_are_one_line(capsys, argv, needle, no_solve, one_line_error):
+    """Before: five lines of usage. (argparse's errors raise SystemExit(2); the options parsed by gaitopt
+    itself return 2.)"""
+    try:
+        code = cli.main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2
+    assert needle in one_line_error()
+
+
+def test_usage_errors_of_any_registered_subcommand_are_one_line(capsys, monkeypatch, one_line_error):
+    import types
+
+    def add_parser(subparsers):
+        p = subparsers.add_parser("later")
+        p.add_argument("--count", type=int, required=True)
+        p.set_defaults(handler=lambda args: 0)
+
+    mod = types.ModuleType("fake_later_cmd")
+    mod.add_parser = add_parser
+    monkeypatch.setitem(sys.modules, "fake_later_cmd", mod)
+    monkeypatch.setattr(cli, "SUBCOMMANDS", [*cli.SUBCOMMANDS, "fake_later_cmd"])
+    for argv in (["later"], ["later", "--count", "x"]):
+        with pytest.raises(SystemExit) as exc:
+            cli.main(argv)
+        assert exc.value.code == 2
+        assert "--count" in one_line_error()

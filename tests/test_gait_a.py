@@ -1,7 +1,7 @@
 """Gait A end to end on a coarse mesh: converges, verifies independently, and is physically coherent.
 
-One solve (the default schedule at N = 10: two cold starts at N = 8, then N = 10; in two worker
-processes) is shared by the tests of this module.
+One solve (the default schedule at N = 10: two cold starts at N = 10, in two worker processes) is
+shared by the tests of this module.
 """
 
 import json
@@ -11,7 +11,7 @@ import pytest
 
 from gaitopt.problem import gait_a
 from gaitopt.result import ResultFile
-from gaitopt.solve.pipeline import COLD_DT_NODES, Schedule, solve_gait
+from gaitopt.solve.pipeline import Schedule, solve_gait
 from gaitopt.solve.stage import SolveContext
 
 NODES = 10
@@ -32,8 +32,8 @@ def result(outcome):
 
 
 def test_converges_and_verifies(outcome, result):
-    assert [(s.method.name, s.nodes, s.warm) for s in outcome.stages] == [
-        ("dt", COLD_DT_NODES, False), ("dt", COLD_DT_NODES, False), ("dt", NODES, True)]
+    cold = [s for s in outcome.stages if s.elastic_scale == 1.0]  # (an elastic weight raise re-solves a stage)
+    assert [(s.method.name, s.nodes, s.warm) for s in cold] == [("dt", NODES, False)] * 2
     assert outcome.final.result.success, [s.result.status for s in outcome.stages]
     assert outcome.report.passed, outcome.report.summary()
     assert result["status"] == "optimal"
@@ -50,9 +50,9 @@ def test_mean_vertical_force_is_the_weight(outcome, result):
     assert total == pytest.approx(mg * T, rel=1e-3)
 
 
-def test_finer_mesh_costs_about_the_coarse_optimum(outcome):
-    kept = min((s for s in outcome.stages[:2] if s.result.success), key=lambda s: s.result.cost)
-    assert outcome.final.result.cost == pytest.approx(kept.result.cost, rel=0.05)
+def test_the_kept_start_is_the_cheaper(outcome):
+    finals = [s for s in outcome.stages if s.result.success]
+    assert outcome.final.result.cost <= min(s.result.cost for s in finals) * (1 + 1e-9)
 
 
 def test_cost_recomputed_by_pinocchio_matches_the_optimiser(result):

@@ -2,10 +2,16 @@
 
 import json
 import os
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
+from conftest import tree
 
+from gaitopt import io
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_json, atomic_write_text, check_writable, to_jsonable
 
@@ -113,4 +119,56 @@ def test_access_denied_raises_input_error(tmp_path, monkeypatch):
     with pytest.raises(InputError, match="not writable") as err:
         atomic_write_text(tmp_path / "r.txt", "x")
     assert str(tmp_path) in str(err.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_prove_writable_leaves_nothing(tmp_path):
+    assert io.prove_writable(tmp_path / "r.json") == tmp_path / "r.json"
+    assert list(tmp_path.iterdir()) == []
+
+
+KILLED_WRITE = """
+import os, signal, sys
+from gaitopt import io
+os.replace = lambda *a: os.kill(os.getpid(), signal.SIGKILL)  # killed between the temp file and the rename
+io.atomic_write_text(sys.argv[1], "new")
+"""
+
+
+def test_temp_file_of_a_killed_write_is_cleaned(tmp_path):
+    target = tmp_path / "r.json"
+    target.write_text("old")
+    r = subprocess.run([sys.executable, "-c", KILLED_WRITE, str(target)], capture_output=True, text=True)
+    assert r.returncode == -signal.SIGKILL
+    left = [p.name for p in tmp_path.iterdir() if p.name != "r.json"]
+    assert len(left) == 1 and left[0].startswith(".r.json.") and left[0].endswith(".tmp")  # reproduced
+    assert target.read_text() == "old"
+    io.atomic_write_text(target, "newer")  # the next write into the directory removes it
+    assert tree(tmp_path) == ["r.json"] and target.read_text() == "newer"
+
+
+def test_live_and_foreign_files_are_kept(tmp_path):
+    """A temporary file of a running writer (this process) and unrelated dot files stay; one of a
+    dead writer, or of the old naming scheme older than an hour, goes."""
+    live = tmp_path / f".a.json.{os.getpid()}.abcd1234.tmp"
+    dead_pid = 2 ** 22 + 12345  # above the default pid_max: no such process
+    dead = tmp_path / f".b.json.{dead_pid}.abcd1234.tmp"
+    legacy_old = tmp_path / ".c.json.k2j4h5g6.tmp"
+    legacy_new = tmp_path / ".d.json.k2j4h5g6.tmp"
+    other = [tmp_path / ".gitkeep", tmp_path / ".notes.tmp", tmp_path / "e.tmp"]
+    for p in (live, dead, legacy_old, legacy_new, *other):
+        p.write_text("x")
+    hour_ago = time.time() - 3700
+    os.utime(legacy_old, (hour_ago, hour_ago))
+    assert sorted(io.clean_stale(tmp_path)) == sorted([dead, legacy_old])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in (live, legacy_new, *other))
+
+
+def test_failed_write_removes_its_temp_file(tmp_path, monkeypatch):
+    def fail(*a):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(OSError):
+        io.atomic_write_json(tmp_path / "r.json", {"a": 1})
     assert list(tmp_path.iterdir()) == []

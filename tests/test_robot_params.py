@@ -6,6 +6,7 @@ import shutil
 import pytest
 
 from gaitopt import cli
+from gaitopt.cli import main
 from gaitopt.errors import InputError
 from gaitopt.provenance import problems_dir
 from gaitopt.robot.params import BODY_KINDS, JOINT_KINDS, load_params
@@ -202,3 +203,51 @@ def test_principal_moments_are_the_urdf_inertias():
     for joint, kind in (("toe", "foot"), ("st_ankle_pitch", "shank"), ("st_knee", "thigh"), ("st_hip_yaw", "trunk")):
         inertia = np.asarray(biped.chain.inertias[biped.chain.getJointId(joint)].inertia)
         assert np.allclose(np.diag(inertia), p.principal_moments(kind), rtol=1e-10, atol=0), kind
+
+
+def _params_copy(tmp_path, old=None, new=None):
+    from gaitopt.robot.model import default_params_path
+
+    text = default_params_path().read_text(encoding="utf-8")
+    if old is not None:
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    path = tmp_path / "robot.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_non_utf8_parameter_file_is_bad_input(tmp_path, capsys, one_line_error):
+    """Before: a UnicodeDecodeError traceback (exit 1) from load_params and from ``gaitopt model``."""
+    from gaitopt.robot.params import load_params
+
+    path = _params_copy(tmp_path)
+    path.write_bytes(path.read_bytes().replace("Winter".encode(), "W\xe9nter".encode("latin-1"), 1))
+    with pytest.raises(InputError, match="not a UTF-8 text file") as err:
+        load_params(path)
+    assert "\n" not in str(err.value)
+    assert main(["model", "--robot", str(path)]) == 2
+    assert "not a UTF-8 text file" in one_line_error()
+
+
+@pytest.mark.parametrize("old, new, needle", [
+    ("com_fraction = { value = 0.626,", "com_fraction = { value = 5.0,", "bodies.trunk.com_fraction"),
+    ("com_fraction = { value = 0.626,", "com_fraction = { value = -0.1,", "bodies.trunk.com_fraction"),
+    ("gyration_transverse = { value = 0.323,", "gyration_transverse = { value = 3.23,",
+     "bodies.thigh.gyration_transverse"),
+    ("ankle_to_heel = { value = 0.045,", "ankle_to_heel = { value = 0.2,", "foot.ankle_to_heel"),
+    ('lower = { value = -0.10, unit = "rad", source = "assumed: +-5.7 deg; the paper',
+     'lower = { value = -10.0, unit = "rad", source = "assumed: +-5.7 deg; the paper', "joints.ankle_twist.lower"),
+    ("[joints.ankle_twist]\naxis = \"z\"", "[joints.ankle_twist]\naxis = [\"z\"]", "joints.ankle_twist.axis"),
+    ("total_mass = { value = 40.75,", "total_mass = { value = 1" + "0" * 400 + ",", "robot.total_mass"),
+    ('name = "hydroid-anthropometric"', 'name = "<hydroid>"', "robot.name"),
+])
+def test_physical_ranges_and_types(tmp_path, old, new, needle):
+    """Before: a com_fraction of 5.0 was accepted; an axis of ["z"] and an integer beyond the float
+    range were TypeError and OverflowError tracebacks; a "<" in the name broke the URDF."""
+    from gaitopt.robot.params import load_params
+
+    with pytest.raises(InputError) as err:
+        load_params(_params_copy(tmp_path, old, new))
+    msg = str(err.value)
+    assert needle in msg and "\n" not in msg and len(msg) < 300, msg

@@ -1,11 +1,13 @@
 """`gaitopt solve` rejects bad input with a one-line error, exit code 2, and no file."""
 
-import subprocess
+import os
 import sys
 
 import pytest
+from conftest import tree
 
 from gaitopt.cli import main
+from gaitopt.errors import InputError
 
 BAD = [
     (["--gait", "Z", "--speed", "1.0"], "unknown gait"),
@@ -89,17 +91,6 @@ def test_guess_of_gait_a_is_accepted_for_gait_b():
 
 # --- issue 18, cause 3: the speed is bounded; an option that does not apply is still checked ------------
 
-@pytest.fixture
-def no_solve(monkeypatch):
-    """Any solve fails the test: what is tested here is decided before the solve."""
-    import gaitopt.solve.pipeline as pipeline
-
-    def solve_gait(*args, **kwargs):
-        raise AssertionError("the solve started")
-
-    monkeypatch.setattr(pipeline, "solve_gait", solve_gait)
-
-
 @pytest.mark.parametrize("speed", ["1e20", "1e300", "inf", "-inf", "5.001", "0.0099", "1" + "0" * 400, "1e-300"])
 def test_speed_is_bounded(tmp_path, capsys, no_solve, speed):
     """Before: --speed 1e20 asked the first guess for 581 GiB, 1e300 was a traceback."""
@@ -125,4 +116,63 @@ def test_an_option_that_does_not_apply_is_still_checked(tmp_path, capsys, no_sol
     assert err.count("\n") == 1 and "--toe-angle-range" in err
     with pytest.raises(AssertionError, match="the solve started"):  # a valid range that does not apply: no error
         main(["solve", "--gait", "A", "--speed", "1.0", "--toe-angle-range", "10:30", "--out", str(tmp_path / "r.json")])
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("out, needle", [
+    ("", "empty"),
+    ("  ", "empty"),
+    ("results/", "directory"),
+    ("x\0y.json", "NUL"),
+    ("/dev/null", "not a regular file"),
+    ("a" * 300 + ".json", "longer than"),
+])
+def test_invalid_out_is_bad_input_before_the_solve(tmp_path, capsys, monkeypatch, no_solve, out, needle, one_line_error):
+    """Before: ``--out ""`` solved and overwrote results/gait_A_1.00.json (the default)."""
+    import gaitopt.solve.cli as solve_cli
+
+    default = tmp_path / "default.json"
+    monkeypatch.setattr(solve_cli, "default_out", lambda *a: default)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "results").mkdir()
+    assert main(["solve", "--speed", "1.0", "--nodes", "6", "--out", out]) == 2
+    assert needle in one_line_error()
+    assert tree(tmp_path) == ["results"]
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
+def test_unwritable_out_fails_before_the_solve(capsys, no_solve, one_line_error):
+    """Before: /proc passed os.access, the solve ran 23 s, then writing failed."""
+    assert main(["solve", "--speed", "1.0", "--out", "/proc/x.json"]) == 2
+    err = one_line_error()
+    assert "cannot create a file in /proc" in err
+
+
+def test_cache_that_is_a_file_is_bad_input(tmp_path, capsys, monkeypatch, no_solve, one_line_error):
+    """Before: a FileExistsError traceback from the first compilation."""
+    import casadi as ca
+
+    from gaitopt.transcription.compiled import compile_functions
+
+    cache = tmp_path / "cache"
+    cache.write_text("not a directory")
+    x = ca.SX.sym("x")
+    with pytest.raises(InputError, match="not a directory") as err:
+        compile_functions([ca.Function("sq", [x], [x * x])], cache=cache)
+    assert "GAITOPT_CACHE" in str(err.value) and "\n" not in str(err.value)
+    monkeypatch.setenv("GAITOPT_CACHE", str(cache))
+    assert main(["solve", "--speed", "1.0", "--compile", "--out", str(tmp_path / "r.json")]) == 2
+    assert str(cache) in one_line_error()
+    assert tree(tmp_path) == ["cache"]
+
+
+def test_nodes_bound(tmp_path, capsys, no_solve, one_line_error):
+    """Before: --nodes 100000 was accepted and grew to gigabytes."""
+    out = tmp_path / "r.json"
+    assert main(["solve", "--speed", "1.0", "--nodes", "100000", "--out", str(out)]) == 2
+    from gaitopt.solve.cli import MAX_NODES
+
+    assert f"--nodes must be 4 to {MAX_NODES}" in one_line_error()
+    with pytest.raises(AssertionError, match="the solve started"):  # the bound itself is accepted
+        main(["solve", "--speed", "1.0", "--nodes", str(MAX_NODES), "--out", str(out)])
     assert list(tmp_path.iterdir()) == []

@@ -10,10 +10,10 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_DT_NODES, COLD_MU_INITS, IMPACTLESS_FROM_NODES, TOE_FROM_FLAT_NODES,
-                                    Schedule, default_pipeline, same_motion, solve_gait, toe_gait_from_flat)
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_RISES, Schedule, as_is, coarse_nodes,
+                                    default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
-from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Sequence, Solve
+from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Solve
 from gaitopt.transcription.methods import MethodSpec
 
 
@@ -23,33 +23,37 @@ def problems():
     return a, gait_b(1.0, biped=a.biped, dyn=a.dyn), gait_b(1.0, impactless=True, biped=a.biped, dyn=a.dyn)
 
 
-def test_gait_a_is_two_cold_starts_on_a_coarse_mesh_then_the_mesh(problems):
+def test_gait_a_is_two_branches_from_cold_starts_on_a_nested_coarse_mesh(problems):
     a, _, _ = problems
+    assert (coarse_nodes(20), coarse_nodes(16), coarse_nodes(14), coarse_nodes(10)) == (10, 8, 14, 10)
     p = default_pipeline(a, Schedule(nodes=20))
     assert isinstance(p, RefineOnFailure) and p.times == 1 and p.strategy == "local"
-    cold, fine = p.step.steps
-    assert isinstance(cold, MultiStart)
-    assert [b.method for b in cold.branches] == [MethodSpec("dt", COLD_DT_NODES)] * 2
-    assert [b.start for b in cold.branches] == [StartKind.FIRST_GUESS] * 2
-    assert [dict(b.ipopt)["ipopt.mu_init"] for b in cold.branches] == list(COLD_MU_INITS)
-    assert fine == Solve(MethodSpec("dt", 20))
-    one = default_pipeline(a, Schedule(nodes=COLD_DT_NODES, starts=1, refine=0))
-    assert one == Solve(MethodSpec("dt", COLD_DT_NODES), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", 1e-2),))
+    assert isinstance(p.step, MultiStart) and len(p.step.branches) == 2
+    for branch, mu in zip(p.step.branches, COLD_MU_INITS):
+        cold, fine = branch.steps
+        assert cold == Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
+        assert fine == Solve(MethodSpec("dt", 20), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),))
+    one = default_pipeline(a, Schedule(nodes=10, starts=1, refine=0))
+    assert one == Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", COLD_MU_INITS[0]),))
     assert default_pipeline(a, Schedule(method="spline", nodes=10)) == Solve(MethodSpec("spline", 10),
                                                                              StartKind.FIRST_GUESS)
 
 
-def test_gait_b_starts_from_gait_a_and_the_impactless_gait_from_b(problems):
+def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_from_b(problems):
     a, b, free = problems
     p = default_pipeline(b, Schedule(nodes=20, refine=0))
-    assert isinstance(p, FromGait) and p.related is flat_foot_sibling and p.transform is toe_gait_from_flat
-    assert p.pipeline == default_pipeline(a, Schedule(nodes=20, refine=0))
-    assert p.then == Sequence((Solve(MethodSpec("dt", TOE_FROM_FLAT_NODES), StartKind.OTHER_GAIT),
-                               Solve(MethodSpec("dt", 20))))
+    assert isinstance(p, FromGait) and p.related is flat_foot_sibling and p.transform is as_is
+    assert p.pipeline == default_pipeline(a, Schedule(nodes=10, refine=0))  # gait A on the coarse mesh
+    assert isinstance(p.then, MultiStart)
+    for branch, rise in zip(p.then.branches, TOE_RISES):
+        retime, stages = branch.steps
+        assert retime == Retime(rise)
+        assert [(st.method.nodes, st.start) for st in stages.steps] == [(10, StartKind.OTHER_GAIT), (20, StartKind.PREVIOUS)]
+    assert TOE_RISES[1].angle > 0.5 > TOE_RISES[0].angle  # the paper's long rotation (30 deg) beside the short one
     q = default_pipeline(free, Schedule(nodes=20, refine=0))
     assert isinstance(q, FromGait) and q.related is with_impact and q.transform is same_motion
-    assert q.pipeline == default_pipeline(with_impact(free), Schedule(nodes=IMPACTLESS_FROM_NODES, refine=0))
-    assert [s.method.nodes for s in q.then.steps] == [IMPACTLESS_FROM_NODES, 20]
+    assert q.pipeline == default_pipeline(with_impact(free), Schedule(nodes=10, refine=0))
+    assert [s.method.nodes for s in q.then.steps] == [10, 20]
 
 
 def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):
@@ -58,8 +62,9 @@ def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):
     both = SimpleNamespace(trajectory=SimpleNamespace(durations={"flat": 0.3, "toe": 0.1}), values={}, stages=[])
     assert default_pipeline(b, Schedule(refine=0), both) == Solve(MethodSpec("dt", 20), StartKind.GUESS)
     retime = default_pipeline(b, Schedule(refine=0), flat)
-    assert isinstance(retime, Sequence) and retime.steps[0] == Retime(toe_gait_from_flat)
-    assert retime.steps[1].steps[0].start is StartKind.OTHER_GAIT
+    assert isinstance(retime, MultiStart)
+    assert [br.steps[0] for br in retime.branches] == [Retime(r) for r in TOE_RISES]
+    assert retime.branches[0].steps[1].steps[0].start is StartKind.OTHER_GAIT
     assert default_pipeline(a, Schedule(refine=0), flat) == Solve(MethodSpec("dt", 20), StartKind.GUESS)
 
 
@@ -74,14 +79,14 @@ def test_two_cold_starts_keep_the_better_verified_optimum(problems):
     """Gait A at N = 8 (the coarse mesh itself): both cold starts are solved, the cheaper verified one is
     kept and is the last stage, the other is recorded before it; in two worker processes as serially."""
     a, _, _ = problems
-    serial = solve_gait(a, Schedule(nodes=COLD_DT_NODES, refine=0))
-    other, kept = serial.stages
-    assert other.start is kept.start is StartKind.FIRST_GUESS and serial.final is kept
+    serial = solve_gait(a, Schedule(nodes=8, refine=0))
+    other, kept = [s for s in serial.stages if s.elastic_scale == 1.0]
+    assert other.start is kept.start is StartKind.FIRST_GUESS and serial.final.result.cost == kept.result.cost
     assert serial.status is Status.OPTIMAL, serial.report.summary()
     assert kept.result.cost <= other.result.cost * (1 + 1e-9) or other.result.status != "Solve_Succeeded"
     ctx = SolveContext(workers=2)
     try:
-        par = solve_gait(a, Schedule(nodes=COLD_DT_NODES, refine=0), context=ctx)
+        par = solve_gait(a, Schedule(nodes=8, refine=0), context=ctx)
     finally:
         ctx.close()
     assert par.status is Status.OPTIMAL

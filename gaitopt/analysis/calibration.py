@@ -12,6 +12,7 @@ from __future__ import annotations
 import textwrap
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from gaitopt.errors import GaitoptError
 from gaitopt.problem.spec import GaitSpec
 from gaitopt.solve.outcome import select_best
 from gaitopt.solve.pipeline import Schedule, solve_gait
+
+if TYPE_CHECKING:
+    from gaitopt.solve.outcome import Outcome
 
 #: (parameter entry, low, high, source of the range). Symmetric ranges set lower = -r, upper = +r.
 RANGES = [
@@ -91,7 +95,7 @@ class StartResult:
 
     name: str
     features: GaitFeatures | None
-    outcome: object
+    outcome: "Outcome | None"
     seconds: float
     error: str = ""
 

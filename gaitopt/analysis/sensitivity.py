@@ -34,7 +34,7 @@ from __future__ import annotations
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import casadi as ca
 import numpy as np
@@ -42,6 +42,10 @@ import numpy as np
 from gaitopt.analysis.variants import get_value, variant_biped
 from gaitopt.robot.params import load_params
 from gaitopt.transcription.nlp import J_REF, transcribe
+
+if TYPE_CHECKING:
+    from gaitopt.transcription.methods import MethodSpec
+    from gaitopt.transcription.nlp import Transcribed
 
 
 @dataclass(frozen=True)
@@ -81,10 +85,10 @@ class BasePoint:
     lam_g: np.ndarray
     lam_x: np.ndarray
     cost: float  #: J* (N^2.m.s), the NLP's
-    method: object  #: the final stage's exact MethodSpec (mesh and grading included)
+    method: "MethodSpec"  #: the final stage's exact spec (mesh and grading included)
     stationarity: float  #: max |lam_x| over variables farther than 1e-3 (scaled) from both bounds
     lagrangian: float  #: J_REF L at the base robot; equals ``cost`` up to complementarity
-    tp: object = field(default=None, repr=False)  #: the base robot's Transcribed (rows, layout)
+    tp: "Transcribed | None" = field(default=None, repr=False)  #: the base robot's NLP (rows, layout)
 
 
 def _method(outcome):

@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-
 PAPER_A = {"T": 0.39, "step": 0.39, "twist_deg": 6.5, "J": 7090.0}
 PAPER_B = {"T_f": 0.18, "T_r": 0.24, "step": 0.42, "toe_deg": 36.9, "ratio": 0.47, "J": 3356.6}
 

@@ -33,6 +33,7 @@ from __future__ import annotations
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -41,6 +42,12 @@ from gaitopt.transcription.blocks import IMPULSE, V_PLUS
 from gaitopt.transcription.layout import Layout
 from gaitopt.transcription.nlp import J_REF, transcribe
 from gaitopt.transcription.spline import PaperSpline
+
+if TYPE_CHECKING:
+    from gaitopt.problem.gait import GaitProblem
+    from gaitopt.transcription.base import Trajectory
+    from gaitopt.transcription.nlp import Transcribed
+    from gaitopt.verify.report import VerificationReport
 
 FTOL = 1e-8  #: SLSQP's ``ftol``, the gaitopt NLPs' Ipopt ``tol``
 
@@ -51,9 +58,9 @@ class PaperWayNLP:
     f = J / J_REF, c_eq = 0 and c_in >= 0 (SLSQP's convention), and ``full(p)`` = X(p), the lifted
     NLP's scaled decision vector."""
 
-    problem: object
+    problem: "GaitProblem"
     method: PaperSpline
-    tp: object  # gaitopt.transcription.nlp.Transcribed, the lifted spline NLP
+    tp: "Transcribed"  #: the lifted spline NLP
     params: Layout  # the raw unknowns p
     model: ca.Function
     full: ca.Function
@@ -221,8 +228,8 @@ class PaperWayOutcome:
 
     nlp: PaperWayNLP
     result: PaperWayResult
-    trajectory: object
-    report: object  # gaitopt.verify.VerificationReport
+    trajectory: "Trajectory"
+    report: "VerificationReport"
     pipeline_time: float  # s, first guess + build + SLSQP + verification
 
     @property

@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.errors import InputError
-
-from gaitopt.robot.model import NQ  # the figures draw the Hydroid's chain (its 15 coordinates)
+from gaitopt.robot.model import (
+    NQ,  # the figures draw the Hydroid's chain (its 15 coordinates)
+)
 
 PHASES = ("flat", "toe")
 

@@ -34,7 +34,14 @@ SPEC_TYPES = {"gait": "string", "speed": "number", "impactless": "bool", "cleara
 
 
 def parse_result(cls, d, r: Reader):
-    from gaitopt.result.file import (MAX_ANGLE_DEG, MAX_DURATION, MAX_LENGTH, PHASES_OF_GAIT, ImpactData, TrajectoryData)
+    from gaitopt.result.file import (
+        MAX_ANGLE_DEG,
+        MAX_DURATION,
+        MAX_LENGTH,
+        PHASES_OF_GAIT,
+        ImpactData,
+        TrajectoryData,
+    )
 
     r.obj(d, "top level")
     version = d.get("schema_version", 1)

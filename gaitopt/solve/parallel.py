@@ -20,18 +20,24 @@ import os
 import threading
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from gaitopt.solve.outcome import Outcome
+
+if TYPE_CHECKING:
+    from gaitopt.transcription.methods import MethodSpec
+    from gaitopt.verify.report import VerificationReport
 
 
 @dataclass
 class Parcel:
     """An optimum in transit: method spec, NLP values, history and (for a result) its report."""
 
-    method: object
+    method: "MethodSpec"
     values: dict
     stages: list
-    report: object = None
+    report: "VerificationReport | None" = None
+    spec: object = None  #: the GaitSpec of the outcome's problem (another gait's, for a gait B branch)
 
 
 def portable(problem) -> bool:
@@ -45,13 +51,16 @@ def pack(outcome) -> Parcel | None:
         return None
     if not isinstance(outcome, Outcome):
         raise TypeError("only an Outcome (or no previous) travels to a worker")
-    return Parcel(outcome.method, outcome.values, list(outcome.stages), outcome.report)
+    return Parcel(outcome.method, outcome.values, list(outcome.stages), outcome.report, outcome.problem.spec)
 
 
 def unpack(parcel: Parcel | None, problem):
-    """The parcel as an Outcome of ``problem`` (its trajectory rebuilt from the values by its method)."""
+    """The parcel as an Outcome of ``problem``, or of the problem of its own spec on ``problem``'s robot
+    (another gait's optimum as a gait's start); its trajectory rebuilt from the values by its method."""
     if parcel is None:
         return None
+    if parcel.spec is not None and parcel.spec != problem.spec:
+        problem = parcel.spec.problem(problem.biped, problem.dyn)
     traj = parcel.method.build().trajectory(problem, parcel.values)
     return Outcome(problem, parcel.method, list(parcel.stages), traj, parcel.report, parcel.values)
 

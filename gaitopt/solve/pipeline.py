@@ -20,7 +20,14 @@ from typing import TYPE_CHECKING
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import Outcome, StartKind
 from gaitopt.solve.stage import SolveContext
-from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Sequence, Solve
+from gaitopt.solve.steps import (
+    FromGait,
+    MultiStart,
+    RefineOnFailure,
+    Retime,
+    Sequence,
+    Solve,
+)
 from gaitopt.solve.warm import WarmStart, retimed
 from gaitopt.transcription.mesh import MAX_GRADE, MAX_INTERVALS
 from gaitopt.transcription.methods import METHOD_NAMES, MethodSpec
@@ -28,14 +35,6 @@ from gaitopt.transcription.methods import METHOD_NAMES, MethodSpec
 if TYPE_CHECKING:
     from gaitopt.problem.gait import GaitProblem
 
-#: mesh intervals at which gait B is started from gait A's optimum (then refined to the mesh asked for)
-TOE_FROM_FLAT_NODES = 10
-#: mesh intervals at which an impactless gait is started from the same gait with an impact (then refined)
-IMPACTLESS_FROM_NODES = 10
-#: mesh intervals of dt from the first guess when a finer mesh is asked for (then refined from its
-#: optimum): on the calibrated robot dt from the first guess at N = 20 had not converged after 17
-#: minutes, at N = 8 it took 365 iterations and the refinement to N = 20 121
-COLD_DT_NODES = 8
 
 
 @dataclass(frozen=True)
@@ -71,22 +70,40 @@ class Schedule:
         return MethodSpec(self.method, self.nodes, self.grade if self.method == "dt" else 0)
 
 
-def toe_gait_from_flat(problem, flat) -> WarmStart:
+@dataclass(frozen=True)
+class ToeRise:
     """Gait B's guess from a flat-foot optimum (an Outcome or WarmStart of gait A): its motion retimed over
-    the subphases (FLAT_SHARE_FROM_FLAT of it flat) with the stance heel rising to TOE_ANGLE_FROM_FLAT in
-    the toe phase and the stance ankle turning back by as much
-    (:func:`~gaitopt.transcription.guess.with_toe_rise`).
+    the subphases (``flat_share`` of it flat) with the stance heel rising to ``angle`` (rad) in the toe
+    phase and the stance ankle turning back by as much (:func:`~gaitopt.transcription.guess.with_toe_rise`).
+    A frozen value, so that a branch holding it travels to a worker process.
 
     Why not the splines or the first guess: at 1 m/s gait B's spline had not converged after 500
     iterations, and dt from the first guess had not after 130 (its duals grew to 1e13); from gait A's
     optimum dt converged in 105 iterations at N = 10."""
-    from gaitopt.transcription.guess import FLAT_SHARE_FROM_FLAT, impact_guess, with_toe_rise
 
-    shares = {ph.name: (FLAT_SHARE_FROM_FLAT if not ph.toe_free else 1 - FLAT_SHARE_FROM_FLAT) for ph in problem.phases}
-    base = retimed(flat, shares)
-    traj = with_toe_rise(problem, base.trajectory)
-    return WarmStart(traj, impact_guess(problem, traj), list(base.stages), problem.label, problem.speed,
-                     source=f"{base.label or 'A'} retimed, heel rising")
+    flat_share: float = 0.6
+    angle: float = 0.105
+
+    def __call__(self, problem, flat) -> WarmStart:
+        from gaitopt.transcription.guess import impact_guess, with_toe_rise
+
+        shares = {ph.name: (self.flat_share if not ph.toe_free else 1 - self.flat_share) for ph in problem.phases}
+        base = retimed(flat, shares)
+        traj = with_toe_rise(problem, base.trajectory, self.angle)
+        return WarmStart(traj, impact_guess(problem, traj), list(base.stages), problem.label, problem.speed,
+                         source=f"{base.label or 'A'} retimed, heel rising to {self.angle:.2f} rad")
+
+
+#: gait B's two starts from gait A's optimum: the short toe rotation (60 % flat, the heel rising to 6 deg)
+#: and the paper's long one (45 % flat, to 30 deg: its gait B at 1 m/s is 0.18 s flat + 0.24 s on the
+#: toe, 36.9 deg); the better verified optimum is kept
+TOE_RISES = (ToeRise(0.6, 0.105), ToeRise(0.45, 0.52))
+toe_gait_from_flat = TOE_RISES[0]
+
+
+def as_is(problem, other):
+    """Another problem's optimum handed over unchanged (its branches retime it themselves)."""
+    return other
 
 
 def same_motion(problem, other) -> WarmStart:
@@ -103,14 +120,31 @@ def is_flat_foot_guess_of_toe_gait(problem, guess) -> bool:
     return problem.has_toe_phase and list(guess.trajectory.durations) == flat
 
 
-def _coarse_then_fine(schedule: Schedule, coarse: int, start: StartKind) -> Sequence:
-    """dt at ``coarse`` intervals from the previous optimum, then at the schedule's mesh if finer
-    (mesh continuation: a large change of the motion is made where the NLP is small)."""
+def coarse_nodes(nodes: int) -> int:
+    """The mesh of a schedule's first stage: half the final one when that leaves at least 8 intervals
+    (20 -> 10), else the final mesh itself. Halving nests the meshes: the coarse optimum, a C2 cubic
+    spline on its knots, is exactly representable on the fine mesh (every coarse interval split in
+    two), so the fine stage starts nearly feasible (gait A at 1 m/s: constraint violation 1.8e-2 from
+    N = 10 at N = 20, against 68 from N = 8)."""
+    return nodes // 2 if nodes % 2 == 0 and nodes // 2 >= 8 else nodes
+
+
+#: at most this many iterations in a fine stage of a multi-start branch: from two optima that differ by
+#: 5e-5 rad gait A's N = 20 stage took 114 and 2445 iterations (the landscape is that rugged); a
+#: branch stuck there is cut and the other one kept
+FINE_MAX_ITER = 600
+
+
+def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False) -> Sequence:
+    """dt at the coarse mesh from the previous optimum, then at the schedule's mesh if finer (mesh
+    continuation: a large change of the motion is made where the NLP is small); ``cap``: the fine stage
+    at most FINE_MAX_ITER iterations."""
     if schedule.method == "spline":
         return Sequence((Solve(schedule.final(), start),))
-    steps = [Solve(schedule.dt(min(coarse, schedule.nodes)), start)]
+    coarse = coarse_nodes(schedule.nodes) if coarse is None else min(coarse, schedule.nodes)
+    steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
-        steps.append(Solve(schedule.dt(schedule.nodes)))
+        steps.append(Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
     return Sequence(tuple(steps))
 
 
@@ -125,35 +159,45 @@ COLD_MU_INITS = (1e-2, 1e-1)
 def _flat_foot_pipeline(schedule: Schedule):
     """Gait A (a flat-foot gait) from the first guess.
 
-    dt: ``starts`` cold dt stages at COLD_DT_NODES intervals (:data:`COLD_MU_INITS`), the better verified
-    optimum kept (:func:`~gaitopt.solve.outcome.select_best`), then dt at the schedule's mesh from it.
-    Why not the paper's splines as dt's warm start, as before: with the elastic rear takeoff they
-    converge (all 9 problems of the measurement above, 2902 iterations, 357 s), but they cost 2-3 times a
-    cold dt stage and their optimum is a worse minimum to start from (J 3252 against 2448 at 1 m/s).
+    dt: ``starts`` branches, each a cold dt stage at the coarse mesh (:func:`coarse_nodes`; Ipopt's
+    initial barrier parameter from :data:`COLD_MU_INITS`), then dt at the schedule's mesh from it (at
+    most FINE_MAX_ITER iterations); the better verified optimum is kept
+    (:func:`~gaitopt.solve.outcome.select_best`); in parallel when the context has workers. Why not
+    the paper's splines as dt's warm start, as before: with the elastic rear takeoff they converge (9
+    problems of the measurement above: 2902 iterations, 357 s), but they cost 2-3 times a cold dt stage
+    and their optimum is a worse minimum to start from (J 3252 against 2448 at 1 m/s).
 
     spline: the paper's parameterisation alone, from the first guess (``--method spline``)."""
-    nodes = schedule.nodes
     if schedule.method == "spline":
-        return Solve(MethodSpec("spline", schedule.spline_nodes or nodes), StartKind.FIRST_GUESS)
-    coarse = min(nodes, COLD_DT_NODES)
-    colds = tuple(Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
-                  for mu in COLD_MU_INITS[:schedule.starts])
-    cold = colds[0] if len(colds) == 1 else MultiStart(colds)
-    return Sequence((cold, Solve(schedule.dt(nodes)))) if coarse < nodes else cold
+        return Solve(MethodSpec("spline", schedule.spline_nodes or schedule.nodes), StartKind.FIRST_GUESS)
+    coarse = coarse_nodes(schedule.nodes)
+    branches = []
+    for mu in COLD_MU_INITS[:schedule.starts]:
+        cold = Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
+        fine = Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if schedule.starts > 1 else ())
+        branches.append(Sequence((cold, fine)) if coarse < schedule.nodes else cold)
+    return branches[0] if len(branches) == 1 else MultiStart(tuple(branches))
+
+
+def _toe_branches(schedule: Schedule, start: StartKind):
+    """Gait B from a flat-foot optimum: one branch per start of :data:`TOE_RISES` (retimed with the heel
+    rising, then coarse and fine), the better verified optimum kept."""
+    rises = TOE_RISES[:schedule.starts]
+    branches = tuple(Sequence((Retime(r), _coarse_then_fine(schedule, start, cap=len(rises) > 1))) for r in rises)
+    return branches[0] if len(branches) == 1 else MultiStart(branches)
 
 
 def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), guess=None):
     """The schedule for ``problem`` (see :class:`Schedule`), as a composition of steps:
 
     * with a ``guess`` of the same phases: dt (or the spline) from it;
-    * with a flat-foot ``guess`` for a toe gait (a saved gait A for gait B): retimed with the heel rising
-      (:func:`toe_gait_from_flat`), at TOE_FROM_FLAT_NODES, then at the schedule's mesh;
-    * an impactless gait: the same gait with an impact first (its own default pipeline at
-      IMPACTLESS_FROM_NODES), then the impactless gait from its optimum, coarse then fine: at 1 m/s,
+    * with a flat-foot ``guess`` for a toe gait (a saved gait A for gait B): :func:`_toe_branches`;
+    * an impactless gait: the same gait with an impact first (its own default pipeline on the coarse mesh,
+      :func:`coarse_nodes`), then the impactless gait from its optimum, coarse then fine: at 1 m/s,
       impactless gait B at N = 10 from gait B's N = 10 optimum converged in 128 iterations; at N = 20
       directly it had not converged after 5 minutes;
-    * a toe gait (B): gait A's default pipeline first, then B from it (:func:`toe_gait_from_flat`),
-      coarse then fine;
+    * a toe gait (B): gait A's default pipeline on the coarse mesh first, then B from it by the short and
+      the long toe rotation (:func:`_toe_branches`), each coarse then fine;
     * a flat-foot gait (A): :func:`_flat_foot_pipeline` (cold starts on a coarse mesh, then the mesh).
 
     Every schedule ends with ``schedule.refine`` refinements if the final optimum fails its
@@ -161,20 +205,20 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
     from gaitopt.problem.gait import flat_foot_sibling, with_impact
 
     refine = schedule.refine if schedule.method == "dt" else 0
+    coarse = coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes
     if guess is not None:
         if is_flat_foot_guess_of_toe_gait(problem, guess):
-            body = Sequence((Retime(toe_gait_from_flat),
-                             _coarse_then_fine(schedule, TOE_FROM_FLAT_NODES, StartKind.OTHER_GAIT)))
+            body = _toe_branches(schedule, StartKind.OTHER_GAIT)
         else:
             body = Solve(schedule.final(), StartKind.GUESS)
     elif problem.impactless:
-        coarse = min(schedule.nodes, IMPACTLESS_FROM_NODES) if schedule.method == "dt" else schedule.nodes
         sub = replace(schedule, nodes=coarse, refine=0)
         body = FromGait(with_impact, default_pipeline(with_impact(problem), sub), same_motion,
-                        _coarse_then_fine(schedule, coarse, StartKind.OTHER_GAIT))
+                        _coarse_then_fine(schedule, StartKind.OTHER_GAIT))
     elif problem.has_toe_phase:
-        body = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), replace(schedule, refine=0)),
-                        toe_gait_from_flat, _coarse_then_fine(schedule, TOE_FROM_FLAT_NODES, StartKind.OTHER_GAIT))
+        sub = replace(schedule, nodes=coarse, refine=0)  # gait A on the coarse mesh is enough to start from
+        body = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), sub), as_is,
+                        _toe_branches(schedule, StartKind.OTHER_GAIT))
     else:
         body = _flat_foot_pipeline(schedule)
     return RefineOnFailure(body, refine, schedule.refine_strategy) if refine else body
@@ -193,6 +237,5 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
             ctx.close()
 
 
-__all__ = ["Schedule", "default_pipeline", "solve_gait", "toe_gait_from_flat", "same_motion",
-           "is_flat_foot_guess_of_toe_gait", "TOE_FROM_FLAT_NODES", "IMPACTLESS_FROM_NODES", "COLD_DT_NODES",
-           "COLD_MU_INITS"]
+__all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
+           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER"]

@@ -29,21 +29,23 @@ class NLPCache:
         self.hits = self.misses = 0
 
     @staticmethod
-    def key(problem, method, ipopt_options: dict, compile: bool) -> tuple:
-        """The problem's structure, the method's exact spec (mesh included), the options, compilation."""
+    def key(problem, method, ipopt_options: dict, compile: bool, elastic: bool = True) -> tuple:
+        """The problem's structure, the method's exact spec (mesh included), the options, compilation,
+        elastic mode."""
         return (problem.structure(), method.exact_spec(problem), repr(sorted((ipopt_options or {}).items())),
-                bool(compile))
+                bool(compile), bool(elastic))
 
-    def get(self, problem, method, ipopt_options: dict | None = None, compile: bool = False) -> tuple[Transcribed, bool]:
+    def get(self, problem, method, ipopt_options: dict | None = None, compile: bool = False,
+            elastic: bool = True) -> tuple[Transcribed, bool]:
         """(the NLP of ``problem`` with ``method``, set to its speed; whether it was reused)."""
-        k = self.key(problem, method, ipopt_options, compile)
+        k = self.key(problem, method, ipopt_options, compile, elastic)
         tp = self._items.get(k)
         if tp is not None:
             self._items.move_to_end(k)
             self.hits += 1
             return tp.for_problem(problem), True
         self.misses += 1
-        tp = transcribe(problem, method, ipopt_options, compile=compile)
+        tp = transcribe(problem, method, ipopt_options, compile=compile, elastic=elastic)
         self._items[k] = tp
         while len(self._items) > self.size:
             self._items.popitem(last=False)

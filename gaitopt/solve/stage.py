@@ -19,6 +19,7 @@ from gaitopt.transcription.nlp import transcribe
 
 if TYPE_CHECKING:
     from gaitopt.problem.gait import GaitProblem
+    from gaitopt.solve.parallel import WorkerPool
     from gaitopt.solve.reuse import NLPCache
     from gaitopt.transcription.methods import MethodSpec
 
@@ -33,6 +34,12 @@ COLD_START_OPTIONS = {"ipopt.mu_init": 1e-2}
 #: weak there: the stage is re-solved from its optimum with the weights ELASTIC_RAISE times larger, at
 #: most ELASTIC_RAISES times (the same NLP: the weight scale is its parameter p[1])
 ELASTIC_SLACK_TOL, ELASTIC_RAISE, ELASTIC_RAISES = 1e-6, 10.0, 2
+#: elastic terms (the rear takeoff) are elastic in the stages from the first guess only: from an
+#: infeasible start the hard constraint's multipliers grew to 1e11 (README "Speed"); from an optimum
+#: (every warm stage) the hard constraint is well behaved, while an elastic one let the N = 20 stage of
+#: gait A drift to a minimum of the penalty with the rear foot pushing into the ground (617 iterations,
+#: J 2062 against 2448, then two weight raises)
+ELASTIC_COLD_ONLY = True
 
 
 @dataclass
@@ -52,7 +59,7 @@ class SolveContext:
     live: Callable[[str, int, float, float], None] | None = None
     #: worker processes for a multi-start's branches (1: serial, in this process)
     workers: int = 1
-    _pool: object = field(default=None, repr=False)
+    _pool: "WorkerPool | None" = field(default=None, repr=False)
 
     def notify(self, stage: Stage) -> None:
         if self.progress is not None:
@@ -87,10 +94,11 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
     opts.update(ipopt or {})
     opts.update(ctx.ipopt_options)
     method = spec.build()
+    elastic = start is StartKind.FIRST_GUESS  # elastic mode is a device of cold starts (ELASTIC_COLD_ONLY)
     if ctx.cache is not None:
-        tp, reused = ctx.cache.get(problem, method, opts, ctx.compile)
+        tp, reused = ctx.cache.get(problem, method, opts, ctx.compile, elastic)
     else:
-        tp, reused = transcribe(problem, method, opts, compile=ctx.compile), False
+        tp, reused = transcribe(problem, method, opts, compile=ctx.compile, elastic=elastic), False
     method.guess_from(problem, tp.layout, guess.trajectory, guess.values)
     for name, value in carry_over(guess.values).items():
         if name in tp.layout:

@@ -22,7 +22,7 @@ A user's schedule is a composition of these (``scripts/example_pipeline.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Callable, Protocol
 
 import numpy as np
 
@@ -34,6 +34,13 @@ from gaitopt.transcription.methods import MethodSpec
 
 if TYPE_CHECKING:
     pass
+
+class Step(Protocol):
+    """A pipeline step: ``run(problem, previous, ctx)`` -> an Outcome (or a WarmStart, for :class:`Retime`;
+    None for a skipped branch). ``previous``: the predecessor's Outcome or WarmStart, or None."""
+
+    def run(self, problem, previous, ctx: SolveContext): ...
+
 
 #: largest scaled constraint violation of a stage that stopped early (e.g. at an iteration cap) for its
 #: iterate to serve as the next stage's warm start
@@ -54,7 +61,11 @@ class FirstGuess:
     step_factor: float = 1.0
 
     def guess(self, problem) -> WarmStart:
-        from gaitopt.transcription.guess import impact_guess, nominal_step, swing_trajectory
+        from gaitopt.transcription.guess import (
+            impact_guess,
+            nominal_step,
+            swing_trajectory,
+        )
 
         if self.step_factor == 1.0:
             traj = swing_trajectory(problem)
@@ -160,8 +171,8 @@ class WhenUsable:
     (from the same ``previous``), or no outcome (None, skipped by :class:`MultiStart`) if ``otherwise``
     is None."""
 
-    step: object
-    otherwise: object = None
+    step: "Step"
+    otherwise: "Step | None" = None
 
     def run(self, problem, previous, ctx: SolveContext):
         ok = previous is not None and (not hasattr(previous, "final") or usable(previous))  # a WarmStart is usable
@@ -177,7 +188,7 @@ class RefineOnFailure:
     constraint fails (:func:`gaitopt.solve.refine.refined_mesh`), "double" doubles every phase's
     intervals. The spline method's grid is not refined (its parameters do not grow with it)."""
 
-    step: object
+    step: "Step"
     times: int = 1
     strategy: str = "local"
 
@@ -214,9 +225,9 @@ class FromGait:
     problem's guess with ``transform`` (:class:`Retime`'s), then run ``then`` from it."""
 
     related: Callable
-    pipeline: object
+    pipeline: "Step"
     transform: Callable
-    then: object = field(default=None)
+    then: "Step | None" = field(default=None)
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
         other = self.pipeline.run(self.related(problem), previous, ctx)

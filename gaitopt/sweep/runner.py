@@ -20,12 +20,16 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Generator
 
 from gaitopt.errors import InputError
+from gaitopt.solve.outcome import select_best
 from gaitopt.sweep.plan import gait_plan, starts_for
 from gaitopt.sweep.store import SweepStore
-from gaitopt.solve.outcome import select_best
 from gaitopt.sweep.tasks import GAIT_VARIANTS, StartResult, StartTask, run_start
+
+if TYPE_CHECKING:
+    from gaitopt.sweep.plan import Request
 
 
 @dataclass
@@ -184,8 +188,8 @@ def _hms(s: float) -> str:
 @dataclass
 class _Chain:
     gait: str
-    plan: object
-    request: object = None
+    plan: Generator
+    request: "Request | None" = None
     finished: bool = False
     result: tuple = (None, None)  # (v_max, v_fail)
     inflight: dict = field(default_factory=dict)  # start label -> outcome (None while running)

@@ -36,6 +36,7 @@ from gaitopt.sweep.integrity import read_manifest, scan
 from gaitopt.sweep.layout import COLUMNS, VOLATILE, point_name, speed_key
 from gaitopt.sweep.lock import LOCK_NAME, StoreLock
 
+
 def _num(x) -> str:
     if x is None:
         return ""

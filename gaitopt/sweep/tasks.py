@@ -23,6 +23,10 @@ import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from gaitopt.result.file import ResultFile
 
 #: sweep gait name -> (gait, impactless)
 GAIT_VARIANTS: dict[str, tuple[str, bool]] = {"A": ("A", False), "B": ("B", False), "B-impactless": ("B", True)}
@@ -65,7 +69,7 @@ class StartTask:
     robot: str | None = None  #: parameter file (None: the default robot)
     options: dict = field(default_factory=dict)  #: GaitSpec options (clearance, trunk_roll_zero, ...)
     max_iter: int = 1000
-    guess: object = field(default=None, repr=False)  #: a ResultFile to start from
+    guess: "ResultFile | None" = field(default=None, repr=False)  #: the optimum to start from
     compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
     refine: int = 0  #: mesh refinements when the NLP converged but the verification failed
     grade: int = 0  #: dt meshes graded at each phase's ends
@@ -79,7 +83,7 @@ class StartResult:
 
     start: str
     wall_time_s: float = 0.0
-    result: object = None  #: a ResultFile
+    result: "ResultFile | None" = None
     error: str | None = None
     traceback: str | None = field(default=None, repr=False)
 
@@ -141,7 +145,7 @@ def build_problem(gait: str, speed: float, robot=None, options: dict | None = No
 def pipeline_of(problem, task: StartTask):
     """(the start's pipeline, its guess): see the module docstring."""
     from gaitopt.solve.outcome import StartKind
-    from gaitopt.solve.pipeline import COLD_DT_NODES, Schedule, default_pipeline
+    from gaitopt.solve.pipeline import Schedule, coarse_nodes, default_pipeline
     from gaitopt.solve.steps import FirstGuess, RefineOnFailure, Sequence, Solve
 
     schedule = Schedule(nodes=task.nodes, refine=task.refine, grade=task.grade)
@@ -149,7 +153,7 @@ def pipeline_of(problem, task: StartTask):
     if k == "cold":
         return default_pipeline(problem, schedule), None
     if k == "cold-step":
-        coarse = min(task.nodes, COLD_DT_NODES)
+        coarse = coarse_nodes(task.nodes)
         steps = [Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, FirstGuess(task.start.step_factor))]
         if coarse < task.nodes:
             steps.append(Solve(schedule.dt(task.nodes)))

@@ -77,9 +77,16 @@ class Trajectory:
 
 
 class Method(Protocol):
-    """A transcription strategy (direct transcription, the paper's splines, ...)."""
+    """A transcription strategy (direct transcription, the paper's splines, ...). ``spec``: the
+    :class:`~gaitopt.transcription.methods.MethodSpec` it was built from; ``exact_spec(problem)``: the
+    spec that rebuilds exactly its discretisation of ``problem`` (an explicit mesh)."""
 
     name: str
+
+    @property
+    def spec(self): ...
+
+    def exact_spec(self, problem): ...
 
     def declare(self, problem, layout) -> None: ...
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -27,6 +28,10 @@ from gaitopt.transcription.blocks import IMPULSE, V_PLUS, integral_block
 from gaitopt.transcription.compiled import compile_functions
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay
 from gaitopt.transcription.layout import Layout
+
+if TYPE_CHECKING:
+    from gaitopt.problem.gait import GaitProblem
+    from gaitopt.transcription.base import Method
 
 J_REF = 1000.0  # N^2.m.s, cost scale: the paper's costs are a few thousand
 #: an elastic slack starts this far (scaled units) above what the initial guess violates its row by
@@ -51,8 +56,8 @@ class RowBlock:
 class Transcribed:
     """An assembled NLP, ready to solve repeatedly from different initial guesses."""
 
-    problem: object
-    method: object
+    problem: "GaitProblem"
+    method: "Method"
     layout: Layout
     solver: ca.Function
     lbg: np.ndarray
@@ -67,7 +72,7 @@ class Transcribed:
     #: the elastic terms' weights are multiplied by this (p[1]); raised when a slack stays positive
     elastic_scale: float = 1.0
     #: Ipopt's iteration callback (:class:`~gaitopt.transcription.ipopt.IterationRelay`), kept alive here
-    relay: object = field(default=None, repr=False)
+    relay: IterationRelay | None = field(default=None, repr=False)
     #: (elastic term names, Function (x, speed) -> their rows without the slacks, scaled), or None
     elastic: tuple | None = field(default=None, repr=False)
 
@@ -164,19 +169,87 @@ def _node_function(problem, phase_name: str, compile: bool = False):
     return F, (Jf, Hf), blocks, np.concatenate(lb), np.concatenate(ub)
 
 
-def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool = False) -> Transcribed:
-    """Build the NLP of ``problem`` with ``method`` and create its Ipopt solver (``compile``: the
-    per-point Jacobians and Hessians as compiled C, cached)."""
-    t0 = time.perf_counter()
-    layout = Layout()
-    method.declare(problem, layout)
+class _Rows:
+    """The constraint vector being assembled: its expressions, bounds and row blocks, and which rows'
+    Hessian CasADi derives (``rest``: all but the per-point ones)."""
+
+    def __init__(self):
+        self.g, self.lbg, self.ubg, self.blocks, self.rest = [], [], [], [], []
+
+    def push(self, name, expr, lo, hi, kind, structured=False) -> int:
+        start = sum(r.size for r in self.blocks if r.kind != "path-term")
+        self.blocks.append(RowBlock(name, start, expr.numel(), kind))
+        self.g.append(expr)
+        self.lbg.append(np.broadcast_to(lo, (expr.numel(),)))
+        self.ubg.append(np.broadcast_to(hi, (expr.numel(),)))
+        if not structured:
+            self.rest.append((expr, start))
+        return start
+
+
+def _declare_common(problem, layout, elastic: bool) -> list[str]:
+    """The blocks every method shares: each phase's cost integrals, the impact's V+ and impulse, and with
+    ``elastic`` the elastic terms' slacks (their names returned)."""
     mg = problem.biped.mass * problem.biped.gravity
     ncost = len(problem.costs.names())
     for ph in problem.phases:
         layout.add(integral_block(ph.name), (ncost, 1), 0.0 if ncost else -np.inf, np.inf, 0.0, 1e4)
     layout.add(V_PLUS, (problem.biped.dims.nv_float, 1), -20.0, 20.0, 0.0, 1.0)
     layout.add(IMPULSE, (6, 1), -mg, mg, 0.0, 10.0)
-    elastic = _declare_elastic(problem, layout)
+    return _declare_elastic(problem, layout) if elastic else []
+
+
+def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures) -> _PointBlock | None:
+    """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views) and its
+    integral rows; the per-point derivative pieces if its points are a layout block."""
+    F, (Jf, Hf), blocks, lb, ub = _node_function(problem, ps.name, compile)
+    n = len(ps.s)
+    sigma = problem.step_fraction(ip, ps.s)
+    G, L = F.map(n, "serial")(ca.vertcat(ps.Q, ps.V, ps.A), ca.DM(ps.s).T, ca.DM(sigma).T)
+    structured = ps.z_block is not None
+    lbn, ubn = np.tile(lb[:, None], n), np.tile(ub[:, None], n)
+    ends = [i for i in range(n) if (ip == 0 and i == 0) or (ip == nph - 1 and i == n - 1)]
+    for name, off, size, interior, at_start in blocks:
+        if interior:
+            lbn[off:off + size, ends], ubn[off:off + size, ends] = -np.inf, np.inf
+        if not at_start:
+            lbn[off:off + size, 0], ubn[off:off + size, 0] = -np.inf, np.inf
+    start = rows.push(f"{ps.name}/path", ca.vec(G), lbn.ravel(order="F"), ubn.ravel(order="F"), "path", structured)
+    ng = G.shape[0]
+    for name, off, size, *_ in blocks:  # per-term views of the point-major path block, for reports
+        rows.blocks.append(RowBlock(f"{ps.name}/{name}", start + off, size, "path-term", stride=ng, count=n))
+    integral, quad = var[integral_block(ps.name)], ca.mtimes(L, ca.DM(ps.weights))
+    quadratures[integral_block(ps.name)] = ca.Function(f"quad_{ps.name}", [x], [quad])
+    istart = rows.push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
+    return _PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral) if structured else None
+
+
+def _event_rows(problem, ectx, var, elastic, elastic_scale, rows: _Rows):
+    """The event constraints at the impact; an elastic term's row gets its slack (lb <= g / scale + s,
+    s >= 0) and the slacks' weighted sum goes into the cost (an exact penalty). Returns (penalty, the
+    elastic rows without their slacks)."""
+    penalty, raw = 0, []
+    for term in problem.events:
+        e = ca.vec(term.fn(ectx))
+        lo, hi, sc = bounds_vector(term, e.numel())
+        if term.name in elastic:
+            s_el = var[elastic_block(term.name)]
+            raw.append(e / ca.DM(sc))
+            e = e + ca.DM(sc) * (s_el if np.all(np.isinf(hi)) else -s_el)
+            penalty = penalty + elastic_scale * float(term.elastic) * ca.sum1(s_el)
+        rows.push(term.name, e / ca.DM(sc), lo / sc, hi / sc, "event")
+    return penalty, raw
+
+
+def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool = False,
+               elastic: bool = True) -> Transcribed:
+    """Build the NLP of ``problem`` with ``method`` and create its Ipopt solver (``compile``: the
+    per-point Jacobians and Hessians as compiled C, cached; ``elastic``: the terms that say so in
+    elastic mode, else every term hard)."""
+    t0 = time.perf_counter()
+    layout = Layout()
+    method.declare(problem, layout)
+    elastic = _declare_common(problem, layout, elastic)
     x = ca.MX.sym("x", layout.size)
     pvec = ca.MX.sym("p", 2)  # the NLP's parameters: the speed (m/s) and the elastic terms' weight scale
     speed, elastic_scale = pvec[0], pvec[1]
@@ -184,81 +257,33 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     samples = method.samples(problem, var)
     T_total = sum(ps.T for ps in samples)
 
-    g, lbg, ubg, rows = [], [], [], []
-    rest = []  # (expr, row slice) of rows whose Hessian CasADi derives (not the per-point ones)
-    quadratures = {}
-    points: list[_PointBlock] = []  # the structured phases' per-point derivative pieces
-
-    def push(name, expr, lo, hi, kind, structured=False):
-        start = sum(r.size for r in rows if r.kind != "path-term")
-        rows.append(RowBlock(name, start, expr.numel(), kind))
-        g.append(expr)
-        lbg.append(np.broadcast_to(lo, (expr.numel(),)))
-        ubg.append(np.broadcast_to(hi, (expr.numel(),)))
-        if not structured:
-            rest.append((expr, start))
-        return start
-
+    rows, quadratures = _Rows(), {}
     for name, expr, scale in method.equalities(problem, var):
-        push(name, expr / ca.DM(scale), 0.0, 0.0, "equality")
+        rows.push(name, expr / ca.DM(scale), 0.0, 0.0, "equality")
     for name, expr, lo, hi, scale in method.inequalities(problem, var):
         sc = np.broadcast_to(np.asarray(scale, dtype=float), (expr.numel(),))
-        push(name, expr / ca.DM(sc), np.asarray(lo) / sc, np.asarray(hi) / sc, "method")
-
-    nph = len(samples)
-    for ip, ps in enumerate(samples):
-        F, (Jf, Hf), blocks, lb, ub = _node_function(problem, ps.name, compile)
-        n = len(ps.s)
-        sigma = problem.step_fraction(ip, ps.s)
-        z = ca.vertcat(ps.Q, ps.V, ps.A)
-        G, L = F.map(n, "serial")(z, ca.DM(ps.s).T, ca.DM(sigma).T)
-        structured = ps.z_block is not None
-        lbn, ubn = np.tile(lb[:, None], n), np.tile(ub[:, None], n)
-        ends = [i for i in range(n) if (ip == 0 and i == 0) or (ip == nph - 1 and i == n - 1)]
-        for name, off, size, interior, at_start in blocks:
-            if interior:
-                lbn[off:off + size, ends], ubn[off:off + size, ends] = -np.inf, np.inf
-            if not at_start:
-                lbn[off:off + size, 0], ubn[off:off + size, 0] = -np.inf, np.inf
-        start = push(f"{ps.name}/path", ca.vec(G), lbn.ravel(order="F"), ubn.ravel(order="F"), "path", structured)
-        ng = G.shape[0]
-        for name, off, size, *_ in blocks:  # per-term views of the point-major path block, for reports
-            rows.append(RowBlock(f"{ps.name}/{name}", start + off, size, "path-term", stride=ng, count=n))
-        integral, quad = var[integral_block(ps.name)], ca.mtimes(L, ca.DM(ps.weights))
-        quadratures[integral_block(ps.name)] = ca.Function(f"quad_{ps.name}", [x], [quad])
-        istart = push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
-        if structured:
-            points.append(_PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral))
-
+        rows.push(name, expr / ca.DM(sc), np.asarray(lo) / sc, np.asarray(hi) / sc, "method")
+    points = [pb for ip, ps in enumerate(samples)
+              if (pb := _phase_rows(problem, ip, ps, len(samples), compile, x, var, rows, quadratures)) is not None]
     b = method.boundary(problem, var)
-    ectx = EventContext(problem.dyn, b.q_end, b.v_end, var[V_PLUS], var[IMPULSE], b.q_start,
-                        b.v_start, T_total, speed)
-    penalty, raw = 0, []
-    for term in problem.events:
-        e = ca.vec(term.fn(ectx))
-        lo, hi, sc = bounds_vector(term, e.numel())
-        if term.name in elastic:  # lb <= g / sc + s, s >= 0, weight * sum(s) in the cost (exact penalty)
-            s_el = var[elastic_block(term.name)]
-            raw.append(e / ca.DM(sc))
-            e = e + ca.DM(sc) * (s_el if np.all(np.isinf(hi)) else -s_el)
-            penalty = penalty + elastic_scale * float(term.elastic) * ca.sum1(s_el)
-        push(term.name, e / ca.DM(sc), lo / sc, hi / sc, "event")
+    ectx = EventContext(problem.dyn, b.q_end, b.v_end, var[V_PLUS], var[IMPULSE], b.q_start, b.v_start, T_total, speed)
+    penalty, raw = _event_rows(problem, ectx, var, elastic, elastic_scale, rows)
 
     d = speed * T_total
     terms = ca.vertcat(*[term.weight * sum(ps.T * var[integral_block(ps.name)][j] for ps in samples) / d
                          for j, term in enumerate(problem.costs)])
     J = ca.sum1(terms) / J_REF + penalty
-    gx = ca.vertcat(*g)
+    gx = ca.vertcat(*rows.g)
     relay = IterationRelay(f"live_{problem.name}_{method.name}", x.numel(), gx.numel())
     opts = {"ipopt.print_level": 0, "print_time": False, "record_time": True, "ipopt.max_iter": 3000,
             "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes", **ACCEPTABLE,
             "iteration_callback": relay}
     if points:
-        opts["hess_lag"] = _hessian(x, pvec, J, gx.numel(), rest, points, layout)
-        opts["jac_g"] = _jacobian(x, pvec, gx, rows, rest, points, layout)
+        opts["hess_lag"] = _hessian(x, pvec, J, gx.numel(), rows.rest, points, layout)
+        opts["jac_g"] = _jacobian(x, pvec, gx, rows.blocks, rows.rest, points, layout)
     opts.update(ipopt_options or {})
     solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "p": pvec, "f": J, "g": gx}, opts)
-    tp = Transcribed(problem, method, layout, solver, np.concatenate(lbg), np.concatenate(ubg), rows,
+    tp = Transcribed(problem, method, layout, solver, np.concatenate(rows.lbg), np.concatenate(rows.ubg), rows.blocks,
                      ca.Function("cost_terms", [x, pvec], [terms]), ca.Function("g", [x, pvec], [gx]),
                      time.perf_counter() - t0, quadratures, relay=relay)
     if elastic:

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -43,14 +44,18 @@ from gaitopt.verify import path as pa
 from gaitopt.verify.report import Failure, VerificationReport, Violation
 from gaitopt.verify.sampling import Kinematics, fine_grid, integrate, sample
 
+if TYPE_CHECKING:
+    from gaitopt.problem.gait import GaitProblem
+    from gaitopt.robot.model import Biped
+
 
 
 @dataclass
 class Context:
     """What every check reads: the problem, its biped and a Pinocchio kinematics evaluator."""
 
-    problem: object
-    biped: object
+    problem: "GaitProblem"
+    biped: "Biped"
     kin: Kinematics
 
 

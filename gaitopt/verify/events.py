@@ -20,7 +20,6 @@ from gaitopt.problem.library import STANCE_CORNERS, SWING_CORNERS
 from gaitopt.problem.terms import EventContext
 
 
-
 @dataclass
 class Impact:
     """The step's end and the impact, recomputed. q_end, v_end (nq,): pre-impact chain state;

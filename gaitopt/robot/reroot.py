@@ -1,0 +1,266 @@
+"""Re-rooting: the chain gaitopt's problems need, built from a pelvis-rooted URDF and its description.
+
+``chain`` is a fixed-base Pinocchio model rooted at the stance toe, assembled joint by joint::
+
+    world -(toe)-> stance foot -(st_<ankle role> ... st_<hip role>)-> trunk
+          -(sw_<hip role> ... sw_<ankle role>)-> swing foot
+
+Stance leg = the URDF's **right** leg, swing leg = the left, as for the Hydroid (its swing foot is at
+y = +hip spacing, which the problems assume: ``step_width_max`` bounds the swing toe's y from above,
+the first guess puts the swing toe at +hip spacing). The relabeling makes the choice immaterial.
+
+World frame: the stance toe frame T, at the centre of the stance sole's front edge (the toe line),
+with the stance foot frame's axes (x forward, y left, z the sole's normal, up); gravity is -g z.
+Joint ``toe`` (passive) turns about the world y axis through the origin, q0 > 0 lifts the heel.
+At q = 0 the robot stands as in the URDF's zero configuration (locked joints at their angles).
+
+Reversing a joint. A URDF joint k with axis a (in its frame J_k) turns its distal body by R(a, q)
+relative to the frame J_k^- fixed to its proximal body, J_k = J_k^- R(a, q_urdf). In the chain the
+distal body is the parent; the chain joint keeps the frame J_k at q = 0 and the same axis line, and
+carries the proximal body: its frame is J_k R(a, q_chain), fixed to the proximal body, hence equal to
+J_k^- when R(a, q_chain) = R(a, -q_urdf): **q_chain = -q_urdf** on the stance leg (and so
+torque_chain = -torque_urdf, power being invariant); q_chain = +q_urdf on the swing leg.
+
+Bodies. The body of a chain joint is the union of the URDF bodies welded to it (a leg link with every
+locked subtree hanging from it; the trunk: the pelvis with the waist, arms, head...). Its spatial
+inertia is the sum of those bodies' inertias placed by the URDF model at the locked configuration,
+expressed in the chain joint's frame. Every URDF frame is copied into the chain under its own name
+(joint frames of leg joints as OP_FRAME, of locked joints as FIXED_JOINT), with the Hydroid's frames
+``st_toe, st_heel, st_sole, st_sole_{fl,fr,bl,br}`` (and ``sw_*``) on the feet and ``trunk_center``
+(the pelvis frame).
+
+``floating``: the same robot with a free-flyer ``root_joint`` at the stance toe instead of the toe
+joint (the toe angle becomes part of the base orientation), then the same actuated joints in the same
+order, as ``Biped.floating``. Units: m, kg, rad, s, N, N.m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from gaitopt.errors import InputError
+from gaitopt.robot.description import BipedDescription, Param, joint_axis, load_description, welded_to
+from gaitopt.robot.mirror import MIRROR_TOL, asymmetry, relabel_signs
+from gaitopt.robot.model import Limits
+
+STANCE, SWING = "right", "left"  #: the URDF legs in the stance and swing roles
+FOOT_POINTS = ("toe", "heel", "sole", "sole_fl", "sole_fr", "sole_bl", "sole_br")
+_UNIT = {(1, 0, 0): pin.JointModelRX, (0, 1, 0): pin.JointModelRY, (0, 0, 1): pin.JointModelRZ}
+
+
+@dataclass(frozen=True)
+class JointSource:
+    """A chain joint and the URDF joint it stands for: q_chain = sign q_urdf (toe: urdf None)."""
+
+    chain: str
+    urdf: str | None
+    sign: float
+    role: str
+
+
+@dataclass(frozen=True, eq=False)
+class RerootedBiped:
+    """The re-rooted biped: its two Pinocchio models and the facts a gait problem needs.
+
+    Arrays are in chain order (``joint_names``: toe first). ``relabel_matrix`` E (na x na) maps the
+    actuated coordinates at the end of a step to the next step's start: q'_{1:} = E q_{1:}.
+    ``provenance`` maps every number's dotted name to its :class:`Param`."""
+
+    description: BipedDescription
+    chain: pin.Model
+    floating: pin.Model
+    joint_names: tuple[str, ...]
+    actuated_names: tuple[str, ...]
+    limits: Limits
+    relabel_matrix: np.ndarray
+    foot_length: float
+    foot_width: float
+    friction: float
+    gravity: float
+    mass: float
+    joint_sources: tuple[JointSource, ...]
+    bodies: dict[str, tuple[str, ...]]
+    asymmetry: dict[str, float]
+    provenance: dict[str, Param] = field(repr=False)
+
+    @property
+    def nq(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def na(self) -> int:
+        return len(self.actuated_names)
+
+    @property
+    def hip_spacing(self) -> float:
+        """Lateral distance (m) of the swing toe from the stance toe at q = 0 (the Hydroid's hip
+        spacing: where the first guess puts the swing foot)."""
+        d = self.chain.createData()
+        pin.framesForwardKinematics(self.chain, d, self.neutral())
+        return float(d.oMf[self.chain.getFrameId("sw_toe")].translation[1])
+
+    def neutral(self) -> np.ndarray:
+        return np.zeros(self.nq)
+
+    def random_q(self, rng: np.random.Generator) -> np.ndarray:
+        """A configuration drawn uniformly within the joint limits."""
+        return rng.uniform(self.limits.lower, self.limits.upper)
+
+    def relabel(self, q: np.ndarray, v: np.ndarray | None = None):
+        """(q, v) at the end of a step -> the next step's start, q0 = 0, v0 = 0 (see ``Biped.relabel``)."""
+        E = self.relabel_matrix
+        qn = np.concatenate([[0.0], E @ np.asarray(q)[1:]])
+        return qn if v is None else (qn, np.concatenate([[0.0], E @ np.asarray(v)[1:]]))
+
+    def floating_q(self, q: np.ndarray) -> np.ndarray:
+        """Floating-base configuration of the chain configuration q: base at the toe, rotated by q0 about y."""
+        quat = pin.Quaternion(pin.utils.rotate("y", float(q[0])))
+        return np.concatenate([[0.0, 0.0, 0.0], quat.coeffs(), q[1:]])
+
+    def floating_v(self, v: np.ndarray) -> np.ndarray:
+        """Floating-base velocity of the chain velocity v: base twist (local) = rotation q0dot about y."""
+        return np.concatenate([[0.0, 0.0, 0.0, 0.0, float(v[0]), 0.0], v[1:]])
+
+    def urdf_q(self, q: np.ndarray) -> np.ndarray:
+        """The URDF model's configuration (``description.model``: free-flyer at the pelvis) of the chain
+        configuration q: leg joints q_urdf = sign q_chain, locked joints at their angles, and the
+        pelvis where the chain puts ``trunk_center``."""
+        m = self.description.model
+        out = self.description.locked_configuration()
+        for s in self.joint_sources[1:]:
+            out[m.idx_qs[m.getJointId(s.urdf)]] = s.sign * q[self.joint_names.index(s.chain)]
+        d = self.chain.createData()
+        pin.framesForwardKinematics(self.chain, d, q)
+        out[:7] = pin.SE3ToXYZQUAT(d.oMf[self.chain.getFrameId("trunk_center")])
+        return out
+
+
+def _joint_model(axis: np.ndarray):
+    key = tuple(int(round(c)) for c in axis)
+    if key in _UNIT and np.allclose(axis, key, atol=0.0, rtol=0.0):
+        return _UNIT[key]()
+    return pin.JointModelRevoluteUnaligned(axis)
+
+
+def build(desc: BipedDescription, floating: bool = False) -> pin.Model:
+    """The chain (``floating`` False) or the floating model of a description (module docstring)."""
+    m0 = desc.model
+    d0 = m0.createData()
+    q0 = desc.locked_configuration()
+    pin.forwardKinematics(m0, d0, q0)
+    pin.updateFramePlacements(m0, d0)
+    st, sw = desc.legs[STANCE], desc.legs[SWING]
+    st_ids = [m0.getJointId(n) for n in st.joints]
+    sw_ids = [m0.getJointId(n) for n in sw.joints]
+    carrier = welded_to(m0, set(st_ids) | set(sw_ids))
+    foot = {s: d0.oMf[m0.getFrameId(desc.legs[s].foot, pin.FrameType.BODY)] for s in (STANCE, SWING)}
+    T = foot[STANCE] * pin.SE3(np.eye(3), st.sole.points()["toe"])  # stance toe frame, pelvis coordinates
+    g = np.array([0.0, 0.0, -desc.gravity.value])
+
+    m = pin.Model()
+    m.name = desc.name
+    m.gravity.linear = g
+    W = {}  # chain joint id -> its frame at q = 0 in the pelvis coordinates
+    owner = {}  # URDF joint whose body a chain joint carries -> chain joint id
+
+    def add(parent: int, jmodel, frame: pin.SE3, name: str, lim) -> int:
+        placement = (W[parent] if parent else T).actInv(frame)
+        if lim is None:
+            j = m.addJoint(parent, jmodel, placement, name)
+        else:
+            j = m.addJoint(parent, jmodel, placement, name, *(np.array([x]) for x in lim))
+        W[j] = frame
+        m.addJointFrame(j)
+        return j
+
+    toe_lim = desc.toe
+    if floating:
+        j = add(0, pin.JointModelFreeFlyer(), T, "root_joint", None)
+    else:
+        j = add(0, pin.JointModelRY(), T, "toe", (0.0, toe_lim["velocity"].value, toe_lim["lower"].value,
+                                                 toe_lim["upper"].value))
+    owner[st_ids[-1]] = j
+    for k in reversed(range(len(st_ids))):  # ankle -> hip; chain joint k carries the URDF body k - 1
+        ju = st_ids[k]
+        lim = st.limits[st.joints[k]]
+        j = add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"st_{st.roles[k]}",
+                (lim["effort"].value, lim["velocity"].value, -lim["upper"].value, -lim["lower"].value))
+        owner[st_ids[k - 1] if k > 0 else 1] = j
+    for k, ju in enumerate(sw_ids):  # hip -> ankle
+        lim = sw.limits[sw.joints[k]]
+        j = add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"sw_{sw.roles[k]}",
+                (lim["effort"].value, lim["velocity"].value, lim["lower"].value, lim["upper"].value))
+        owner[ju] = j
+
+    # bodies: the URDF bodies welded to each chain body, in the chain joint's frame
+    for c in range(1, m.njoints):
+        Y = pin.Inertia.Zero()
+        for i, ci in carrier.items():
+            if owner[ci] == c:
+                Y += d0.oMi[i].act(m0.inertias[i])
+        m.appendBodyToJoint(c, W[c].actInv(Y), pin.SE3.Identity())
+
+    def frame(name: str, c: int, placement: pin.SE3, ftype) -> None:
+        m.addFrame(pin.Frame(name, c, W[c].actInv(placement), ftype), False)
+
+    legs = set(st_ids) | set(sw_ids)
+    own = [f"{p}_{n}" for p in ("st", "sw") for n in FOOT_POINTS] + ["trunk_center", "toe"] + list(m.names)
+    for fid, f in enumerate(m0.frames):
+        if fid == 0 or f.name == "root_joint":
+            continue
+        if f.name in own:
+            raise InputError(f"robot.urdf: the URDF has a frame {f.name!r}, a name the chain reserves")
+        ftype = f.type
+        if ftype == pin.FrameType.JOINT:
+            ftype = pin.FrameType.OP_FRAME if f.parentJoint in legs else pin.FrameType.FIXED_JOINT
+        frame(f.name, owner[carrier[f.parentJoint]], d0.oMf[fid], ftype)
+    for s, prefix in ((STANCE, "st"), (SWING, "sw")):
+        c = owner[st_ids[-1]] if s == STANCE else owner[sw_ids[-1]]
+        for name, p in desc.legs[s].sole.points().items():
+            frame(f"{prefix}_{name}", c, foot[s] * pin.SE3(np.eye(3), p), pin.FrameType.OP_FRAME)
+    frame("trunk_center", owner[1], pin.SE3.Identity(), pin.FrameType.OP_FRAME)
+    if floating:
+        frame("toe", 1, T, pin.FrameType.FIXED_JOINT)
+    return m
+
+
+def body_links(model: pin.Model) -> dict[str, tuple[str, ...]]:
+    """Chain joint name -> the URDF links (BODY frames) its body welds together."""
+    return {model.names[c]: tuple(f.name for f in model.frames if f.parentJoint == c and f.type == pin.FrameType.BODY)
+            for c in range(1, model.njoints)}
+
+
+def reroot(desc: BipedDescription) -> RerootedBiped:
+    """Re-root a validated description (raises InputError if its legs are not mirror images)."""
+    signs = relabel_signs(desc)  # refuses a robot whose legs are not mirror images
+    chain, floating = build(desc), build(desc, floating=True)
+    names = tuple(chain.names[1:])
+    st, sw = desc.legs[STANCE], desc.legs[SWING]
+    sources = [JointSource("toe", None, 1.0, "toe")]
+    sources += [JointSource(f"st_{r}", n, -1.0, r) for r, n in reversed(list(zip(st.roles, st.joints)))]
+    sources += [JointSource(f"sw_{r}", n, 1.0, r) for r, n in zip(sw.roles, sw.joints)]
+    assert tuple(s.chain for s in sources) == names
+    na = len(names) - 1
+    E = np.zeros((na, na))
+    for k, s in enumerate(sources[1:]):
+        E[k, na - 1 - k] = signs[s.role]
+    limits = Limits(chain.lowerPositionLimit.copy(), chain.upperPositionLimit.copy(),
+                    chain.velocityLimit.copy(), chain.effortLimit.copy())
+    sole = desc.legs[STANCE].sole
+    prov = dict(desc.all_params())
+    return RerootedBiped(desc, chain, floating, names, names[1:], limits, E, sole.length, sole.width,
+                         desc.friction.value, desc.gravity.value, float(sum(Y.mass for Y in chain.inertias)),
+                         tuple(sources), body_links(chain), asymmetry(desc), prov)
+
+
+def load_rerooted(path: str | Path) -> RerootedBiped:
+    """Load a biped description (TOML) and re-root its URDF."""
+    return reroot(load_description(path))
+
+
+__all__ = ["RerootedBiped", "JointSource", "build", "reroot", "load_rerooted", "body_links",
+           "STANCE", "SWING", "FOOT_POINTS", "MIRROR_TOL"]

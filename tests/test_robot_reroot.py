@@ -81,6 +81,7 @@ class Urdf:
     def __init__(self, rb):
         desc = rb.description
         self.model = pin.Model(desc.model)
+        self.model.gravity = rb.chain.gravity  # the description's g (the URDF has none)
         st = desc.legs[STANCE]
         foot = self.model.frames[self.model.getFrameId(st.foot, pin.FrameType.BODY)]
         toe = foot.placement * pin.SE3(np.eye(3), st.sole.points()["toe"])

@@ -36,7 +36,6 @@ with no inertia, a missing effort or velocity limit that the description does no
 
 from __future__ import annotations
 
-import importlib.metadata
 import math
 import tomllib
 import xml.etree.ElementTree as ET
@@ -47,6 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
+from gaitopt.robot.urdf_model import locked_configuration, resolve_urdf, welded_to
 
 #: the roles a leg joint may have (each at most once per leg); both legs list the same roles
 ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll", "ankle_twist")
@@ -172,53 +172,6 @@ def read_param(raw, where: str, unit: str | None = None, positive: bool = False)
     return Param(float(v), raw["unit"], raw["source"])
 
 
-def resolve_urdf(raw, base: Path) -> tuple[Path, str]:
-    """The URDF file of ``robot.urdf`` and a one-line statement of where it came from."""
-    if isinstance(raw, str):
-        path = (base / raw).resolve()
-        if not path.is_file():
-            raise InputError(f"robot.urdf: no file {path}")
-        return path, f"file {raw} (relative to the description)"
-    if not isinstance(raw, dict) or set(raw) != {"package", "path"} or not all(isinstance(v, str) for v in raw.values()):
-        raise InputError("robot.urdf: expected a path or a table {package, path}")
-    try:
-        dist = importlib.metadata.distribution(raw["package"])
-    except importlib.metadata.PackageNotFoundError:
-        raise InputError(f"robot.urdf: package {raw['package']!r} is not installed "
-                         f"(pip install {raw['package']})") from None
-    tail = raw["path"].strip("/")
-    hits = [f for f in dist.files or () if str(f) == tail or str(f).endswith("/" + tail)]
-    if len(hits) != 1:
-        raise InputError(f"robot.urdf: package {raw['package']} has {len(hits)} files ending in {tail!r}, not 1")
-    return Path(dist.locate_file(hits[0])), f"package {raw['package']} {dist.version}: {tail}"
-
-
-def welded_to(model: pin.Model, leg_joints: set[int]) -> dict[int, int]:
-    """For each joint i >= 1 of ``model``: the nearest of i and its ancestors that is a leg joint or
-    the root joint 1 (the body of i is welded to that joint's body once the others are locked)."""
-    out = {}
-    for i in range(1, model.njoints):
-        j = i
-        while j != 1 and j not in leg_joints:
-            j = model.parents[j]
-        out[i] = j
-    return out
-
-
-def joint_axis(data: pin.Data, j: int) -> np.ndarray:
-    """The unit axis of 1-DoF revolute joint j in its own frame: the angular part of its motion
-    subspace (``data`` after ``forwardKinematics``)."""
-    return np.asarray(data.joints[j].S).reshape(6, -1)[3:, 0].copy()
-
-
-def locked_configuration(model: pin.Model, locked: dict[str, Param]) -> np.ndarray:
-    """``model``'s configuration: free-flyer at the identity, locked joints at their angles, others 0."""
-    v = np.zeros(model.nv)
-    for name, p in locked.items():
-        v[model.idx_vs[model.getJointId(name)]] = p.value
-    return pin.integrate(model, pin.neutral(model), v)
-
-
 def _table(raw, where: str, allowed) -> dict:
     if not isinstance(raw, dict):
         raise InputError(f"{where}: expected a table")
@@ -289,6 +242,13 @@ def _limits(model, j: int, name: str, xml_joint, extra: dict, urdf_name: str) ->
     return out
 
 
+def _joint_or_root(model, j: int) -> str:
+    """Joint j's name, or for the root joint 1 the root link's ("the root link pelvis")."""
+    if j != 1:
+        return model.names[j]
+    return "the root link " + next(f.name for f in model.frames if f.parentJoint == 1 and f.type == pin.FrameType.BODY)
+
+
 def _leg(raw, side: str, model, xml_links, xml_joints, extra, urdf_name) -> Leg:
     where = f"legs.{side}"
     _table(raw, where, ("joints", "foot", "sole"))
@@ -308,8 +268,8 @@ def _leg(raw, side: str, model, xml_links, xml_joints, extra, urdf_name) -> Leg:
             raise InputError(f"{key}: URDF joint {name} is not a revolute joint with limits "
                              f"({model.joints[j].shortname()})")
         if model.parents[j] != prev:
-            parent = model.names[model.parents[j]]
-            raise InputError(f"{key}: URDF joint {name} hangs from {parent}, not {model.names[prev]} "
+            parent, want = (_joint_or_root(model, i) for i in (model.parents[j], prev))
+            raise InputError(f"{key}: URDF joint {name} hangs from {parent}, not {want} "
                              f"(a leg is a chain from the pelvis to its foot, listed from the hip)")
         prev = j
     foot = raw.get("foot")
@@ -404,6 +364,9 @@ def _locked(raw, model, leg_names) -> dict[str, Param]:
         jm = model.joints[j]
         if jm.nv != 1:
             raise InputError(f"{key}: URDF joint {name} has {jm.nv} degrees of freedom: only 1-DoF joints can be locked")
+        unit = "m" if jm.shortname().startswith(("JointModelP", "JointModelPrismatic")) else "rad"
+        if p.unit != unit:
+            raise InputError(f"{key}.unit: expected {unit!r} for URDF joint {name}, got {p.unit!r}")
         if jm.nq == 1:
             lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
             if not lo <= p.value <= hi:
@@ -429,4 +392,4 @@ def _check_inertia(desc: BipedDescription, leg_names: dict[str, str]) -> None:
 
 
 __all__ = ["BipedDescription", "Leg", "Sole", "Param", "ROLES", "SIDES", "WILDCARD", "load_description",
-           "read_param", "resolve_urdf", "welded_to", "locked_configuration", "joint_axis"]
+           "read_param"]

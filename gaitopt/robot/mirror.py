@@ -35,7 +35,8 @@ import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
-from gaitopt.robot.description import BipedDescription, joint_axis, welded_to
+from gaitopt.robot.description import BipedDescription
+from gaitopt.robot.urdf_model import joint_axis, welded_to
 
 M = np.diag([1.0, -1.0, 1.0])
 #: tolerances of the mirror check, per unit

@@ -37,13 +37,15 @@ order, as ``Biped.floating``. Units: m, kg, rad, s, N, N.m.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
-from gaitopt.robot.description import BipedDescription, Param, joint_axis, load_description, welded_to
+from gaitopt.robot.description import BipedDescription, Param, load_description
+from gaitopt.robot.urdf_model import joint_axis, welded_to
 from gaitopt.robot.mirror import MIRROR_TOL, asymmetry, relabel_signs
 from gaitopt.robot.model import Limits
 
@@ -95,7 +97,7 @@ class RerootedBiped:
     def na(self) -> int:
         return len(self.actuated_names)
 
-    @property
+    @cached_property
     def hip_spacing(self) -> float:
         """Lateral distance (m) of the swing toe from the stance toe at q = 0 (the Hydroid's hip
         spacing: where the first guess puts the swing foot)."""
@@ -188,7 +190,7 @@ def build(desc: BipedDescription, floating: bool = False) -> pin.Model:
         ju = st_ids[k]
         lim = st.limits[st.joints[k]]
         j = add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"st_{st.roles[k]}",
-                (lim["effort"].value, lim["velocity"].value, -lim["upper"].value, -lim["lower"].value))
+                (lim["effort"].value, lim["velocity"].value, 0.0 - lim["upper"].value, 0.0 - lim["lower"].value))
         owner[st_ids[k - 1] if k > 0 else 1] = j
     for k, ju in enumerate(sw_ids):  # hip -> ankle
         lim = sw.limits[sw.joints[k]]
@@ -248,13 +250,20 @@ def reroot(desc: BipedDescription) -> RerootedBiped:
     E = np.zeros((na, na))
     for k, s in enumerate(sources[1:]):
         E[k, na - 1 - k] = signs[s.role]
-    limits = Limits(chain.lowerPositionLimit.copy(), chain.upperPositionLimit.copy(),
-                    chain.velocityLimit.copy(), chain.effortLimit.copy())
+    arrays = [chain.lowerPositionLimit.copy(), chain.upperPositionLimit.copy(), chain.velocityLimit.copy(),
+              chain.effortLimit.copy(), E]
+    for a in arrays:
+        a.setflags(write=False)
     sole = desc.legs[STANCE].sole
+    mass = float(sum(Y.mass for Y in chain.inertias))
     prov = dict(desc.all_params())
-    return RerootedBiped(desc, chain, floating, names, names[1:], limits, E, sole.length, sole.width,
-                         desc.friction.value, desc.gravity.value, float(sum(Y.mass for Y in chain.inertias)),
-                         tuple(sources), body_links(chain), asymmetry(desc), prov)
+    prov["toe.torque"] = Param(0.0, "N.m", "paper text: passive toe, no torque (eq. (6))")
+    prov["chain.mass"] = Param(mass, "kg", f"URDF {desc.urdf.name}: sum of the <inertial> masses")
+    prov["chain.foot_length"] = Param(sole.length, "m", "the stance sole: x_front - x_back")
+    prov["chain.foot_width"] = Param(sole.width, "m", "the stance sole: y_left - y_right")
+    return RerootedBiped(desc, chain, floating, names, names[1:], Limits(*arrays[:4]), E, sole.length, sole.width,
+                         desc.friction.value, desc.gravity.value, mass, tuple(sources), body_links(chain),
+                         asymmetry(desc), prov)
 
 
 def load_rerooted(path: str | Path) -> RerootedBiped:

@@ -15,7 +15,7 @@ import textwrap
 import numpy as np
 import pinocchio as pin
 
-from gaitopt.robot.description import joint_axis
+from gaitopt.robot.urdf_model import joint_axis
 from gaitopt.robot.mirror import tolerances
 from gaitopt.robot.reroot import STANCE, SWING, RerootedBiped
 

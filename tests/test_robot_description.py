@@ -12,7 +12,7 @@ import pytest
 import toy_biped
 from gaitopt.errors import InputError
 from gaitopt.provenance import problems_dir
-from gaitopt.robot.description import load_description
+from gaitopt.robot.description import is_description, load_description
 from gaitopt.robot.reroot import load_rerooted
 from gaitopt.robot.reroot_summary import WIDTH, summary
 
@@ -191,15 +191,15 @@ def test_bad_files(tmp_path):
     assert _message(tmp_path / "bad.toml").startswith(f"{tmp_path / 'bad.toml'}: invalid TOML")
     assert _message(tmp_path / "none.toml").startswith("cannot read biped description")
     msg = _message(_toy(tmp_path, toml=[('urdf = "toy.urdf"', 'urdf = { package = "no-such-robot-data", path = "a.urdf" }')]))
-    assert msg == "robot.urdf: package 'no-such-robot-data' is not installed (pip install no-such-robot-data)"
+    assert msg == "biped.urdf: package 'no-such-robot-data' is not installed (pip install no-such-robot-data)"
     msg = _message(_toy(tmp_path, toml=[('urdf = "toy.urdf"', 'urdf = "nope.urdf"')]))
-    assert msg == f"robot.urdf: no file {tmp_path / 'nope.urdf'}"
+    assert msg == f"biped.urdf: no file {tmp_path / 'nope.urdf'}"
     msg = _message(_toy(tmp_path, toml=[('friction = { value = 0.7, unit = "-", source = "assumed" }',
                                          'friction = { value = 0.7, unit = "-" }')]))
-    assert msg == "robot.friction.source: missing provenance (a non-empty string)"
+    assert msg == "biped.friction.source: missing provenance (a non-empty string)"
     msg = _message(_toy(tmp_path, urdf=[('<link name="imu"/>', '<link name="st_toe"/>'),
                                         ('<child link="imu"/>', '<child link="st_toe"/>')]))
-    assert msg == "robot.urdf: the URDF has a frame 'st_toe', a name the chain reserves"
+    assert msg == "biped.urdf: the URDF has a frame 'st_toe', a name the chain reserves"
 
 
 # --- the G1 and Talos --------------------------------------------------------------------------------
@@ -249,3 +249,13 @@ def test_the_real_robots_are_refused_without_their_stated_inertia_tolerance(tmp_
     assert n == 1
     (tmp_path / path.name).write_text(text)
     assert _message(tmp_path / path.name).startswith(first)
+
+
+def test_a_description_is_told_apart_from_a_parameter_file(tmp_path):
+    """A description has [biped], a Hydroid parameter file [robot]: the existing robot-file tests
+    (tests/test_robot_urdf.py collects the files with [robot]) do not take descriptions for them."""
+    assert is_description(toy_biped.write(tmp_path))
+    assert not is_description(problems_dir() / "hydroid" / "hydroid.toml")
+    assert not is_description(tmp_path / "none.toml")
+    for path in (G1, TALOS):
+        assert is_description(path) and "\n[robot]" not in "\n" + path.read_text()

@@ -105,7 +105,7 @@ def _leg_toml(side: str) -> str:
 def toml_text() -> str:
     """The toy's description (the sole from the collision box)."""
     return (
-        '[robot]\nname = "toy"\nurdf = "toy.urdf"\n'
+        '[biped]\nname = "toy"\nurdf = "toy.urdf"\n'
         'gravity = { value = 9.81, unit = "m/s^2", source = "assumed" }\n'
         'friction = { value = 0.7, unit = "-", source = "assumed" }\n'
         '[toe]\nlower = { value = 0.0, unit = "rad", source = "assumed" }\n'

@@ -3,7 +3,7 @@
 The TOML file says what the URDF does not: which joints form each leg and their roles, which joints
 are locked and at what angle, the sole of each foot, the passive toe joint's range, gravity and mu::
 
-    [robot]
+    [biped]                                 # (a parameter file of the Hydroid's kind has [robot])
     name = "g1"
     urdf = { package = "example-robot-data", path = "robots/g1_description/urdf/g1_29dof_rev_1_0.urdf" }
     gravity = { value = 9.81, unit = "m/s^2", source = "..." }
@@ -26,6 +26,12 @@ are locked and at what angle, the sole of each foot, the passive toe joint's ran
 takes it from the foot link's ``<collision><box>`` (axis-aligned in the link frame): x and y are the
 box's extent, z its bottom face. The sole is a rectangle in the foot frame (m): x in [x_back, x_front]
 (x forward), y in [y_right, y_left], in the plane z; its front edge is the toe line. Angles are in rad.
+
+A leg's joints are consecutive movable joints of the URDF (each hangs from the previous one, the
+first from the root link, the pelvis; fixed joints between them are merged) and its foot link hangs
+from the last. Every other movable joint must be locked, within its URDF limits. urdfdom requires
+the effort and velocity attributes of a revolute joint's ``<limit>``, so a URDF says "unknown" with
+0: a leg joint's velocity or effort of 0 counts as missing.
 
 Every number keeps its provenance as a :class:`Param` ``{value, unit, source}``; a number read from
 the URDF says so (file, element). Bad input raises :class:`~gaitopt.errors.InputError` with one line
@@ -136,8 +142,8 @@ class BipedDescription:
 
     def all_params(self):
         """Yield ``(dotted_name, Param)`` for every number of the description (printing provenance)."""
-        yield "robot.gravity", self.gravity
-        yield "robot.friction", self.friction
+        yield "biped.gravity", self.gravity
+        yield "biped.friction", self.friction
         for k, p in self.toe.items():
             yield f"toe.{k}", p
         for side, leg in self.legs.items():
@@ -282,6 +288,15 @@ def _leg(raw, side: str, model, xml_links, xml_joints, extra, urdf_name) -> Leg:
     return Leg(side, tuple(joints), tuple(joints.values()), foot, sole, limits)
 
 
+def is_description(path: str | Path) -> bool:
+    """Whether ``path`` is a biped description (a TOML file with a ``[biped]`` table), not a parameter
+    file of the Hydroid's kind (``[robot]``): for ``--robot`` to tell them apart."""
+    try:
+        return isinstance(tomllib.loads(Path(path).read_text(encoding="utf-8")).get("biped"), dict)
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
+
+
 def load_description(path: str | Path) -> BipedDescription:
     """Read a biped description and validate it against its URDF (see the module docstring)."""
     path = Path(path)
@@ -291,23 +306,23 @@ def load_description(path: str | Path) -> BipedDescription:
         raise InputError(f"cannot read biped description {path}: {e.strerror or e}") from None
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
         raise InputError(f"{path}: invalid TOML: {e}") from None
-    unknown = sorted(set(doc) - {"robot", "toe", "legs", "locked", "limits", "mirror"})
+    unknown = sorted(set(doc) - {"biped", "toe", "legs", "locked", "limits", "mirror"})
     if unknown:
         raise InputError(f"{unknown[0]}: unknown section in {path.name}")
-    robot = _table(doc.get("robot"), "robot", ("name", "urdf", "gravity", "friction"))
+    robot = _table(doc.get("biped"), "biped", ("name", "urdf", "gravity", "friction"))
     name = robot.get("name", path.stem)
     if not isinstance(name, str) or not name.strip() or not name.isprintable():
-        raise InputError(f"robot.name: expected a printable name, got {name!r}")
+        raise InputError(f"biped.name: expected a printable name, got {name!r}")
     urdf, urdf_source = resolve_urdf(robot.get("urdf"), path.parent)
     try:
         model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
         tree = ET.parse(urdf).getroot()
     except Exception as e:  # pinocchio raises ValueError / RuntimeError, ElementTree ParseError
-        raise InputError(f"robot.urdf: cannot build a model from {urdf}: {e}") from None
+        raise InputError(f"biped.urdf: cannot build a model from {urdf}: {e}") from None
     xml_links = {e.get("name"): e for e in tree.findall("link")}
     xml_joints = {e.get("name"): e for e in tree.findall("joint")}
-    gravity = read_param(robot.get("gravity"), "robot.gravity", "m/s^2", positive=True)
-    friction = read_param(robot.get("friction"), "robot.friction", "-", positive=True)
+    gravity = read_param(robot.get("gravity"), "biped.gravity", "m/s^2", positive=True)
+    friction = read_param(robot.get("friction"), "biped.friction", "-", positive=True)
     raw_toe = _table(doc.get("toe"), "toe", ("lower", "upper", "velocity"))
     toe = {"lower": read_param(raw_toe.get("lower"), "toe.lower", "rad"),
            "upper": read_param(raw_toe.get("upper"), "toe.upper", "rad"),
@@ -385,11 +400,11 @@ def _check_inertia(desc: BipedDescription, leg_names: dict[str, str]) -> None:
         mass[c] += m.inertias[i].mass
     for j, mj in mass.items():
         if not mj > 0.0:
-            key = ids.get(j, "robot.urdf")
+            key = ids.get(j, "biped.urdf")
             link = next((f.name for f in m.frames if f.parentJoint == j and f.type == pin.FrameType.BODY), "?")
             raise InputError(f"{key}: the body moved by URDF joint {m.names[j]} (link {link}) has no inertia "
                              f"(mass {mj:g} kg)")
 
 
-__all__ = ["BipedDescription", "Leg", "Sole", "Param", "ROLES", "SIDES", "WILDCARD", "load_description",
+__all__ = ["BipedDescription", "Leg", "Sole", "Param", "ROLES", "SIDES", "WILDCARD", "load_description", "is_description",
            "read_param"]

@@ -215,7 +215,7 @@ def build(desc: BipedDescription, floating: bool = False) -> pin.Model:
         if fid == 0 or f.name == "root_joint":
             continue
         if f.name in own:
-            raise InputError(f"robot.urdf: the URDF has a frame {f.name!r}, a name the chain reserves")
+            raise InputError(f"biped.urdf: the URDF has a frame {f.name!r}, a name the chain reserves")
         ftype = f.type
         if ftype == pin.FrameType.JOINT:
             ftype = pin.FrameType.OP_FRAME if f.parentJoint in legs else pin.FrameType.FIXED_JOINT

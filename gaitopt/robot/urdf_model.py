@@ -1,6 +1,6 @@
 """The URDF's Pinocchio model: where the file is, its tree once joints are locked, its joint axes.
 
-``robot.urdf`` of a biped description is a path relative to the description, or a package resource
+``biped.urdf`` of a biped description is a path relative to the description, or a package resource
 ``{package, path}``: the one file of the installed distribution ``package`` (``importlib.metadata``)
 whose path ends with ``path`` (e.g. example-robot-data's wheel installs its URDFs under
 ``cmeel.prefix/share/example-robot-data/``). The model is built with a free-flyer at the URDF's root
@@ -20,23 +20,23 @@ from gaitopt.errors import InputError
 
 
 def resolve_urdf(raw, base: Path) -> tuple[Path, str]:
-    """The URDF file of ``robot.urdf`` and a one-line statement of where it came from."""
+    """The URDF file of ``biped.urdf`` and a one-line statement of where it came from."""
     if isinstance(raw, str):
         path = (base / raw).resolve()
         if not path.is_file():
-            raise InputError(f"robot.urdf: no file {path}")
+            raise InputError(f"biped.urdf: no file {path}")
         return path, f"file {raw} (relative to the description)"
     if not isinstance(raw, dict) or set(raw) != {"package", "path"} or not all(isinstance(v, str) for v in raw.values()):
-        raise InputError("robot.urdf: expected a path or a table {package, path}")
+        raise InputError("biped.urdf: expected a path or a table {package, path}")
     try:
         dist = importlib.metadata.distribution(raw["package"])
     except importlib.metadata.PackageNotFoundError:
-        raise InputError(f"robot.urdf: package {raw['package']!r} is not installed "
+        raise InputError(f"biped.urdf: package {raw['package']!r} is not installed "
                          f"(pip install {raw['package']})") from None
     tail = raw["path"].strip("/")
     hits = [f for f in dist.files or () if str(f) == tail or str(f).endswith("/" + tail)]
     if len(hits) != 1:
-        raise InputError(f"robot.urdf: package {raw['package']} has {len(hits)} files ending in {tail!r}, not 1")
+        raise InputError(f"biped.urdf: package {raw['package']} has {len(hits)} files ending in {tail!r}, not 1")
     return Path(dist.locate_file(hits[0])), f"package {raw['package']} {dist.version}: {tail}"
 
 

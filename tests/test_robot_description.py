@@ -259,3 +259,15 @@ def test_a_description_is_told_apart_from_a_parameter_file(tmp_path):
     assert not is_description(tmp_path / "none.toml")
     for path in (G1, TALOS):
         assert is_description(path) and "\n[robot]" not in "\n" + path.read_text()
+
+
+def test_bad_explicit_soles(tmp_path):
+    good = 'sole = { x = [-0.07, 0.13], y = [-0.05, 0.05], z = -0.07, unit = "m", source = "test" }'
+    for bad, want in ((good.replace("z = -0.07, ", ""), "legs.left.sole.z: expected a finite number (m), got None"),
+                      (good.replace('unit = "m"', 'unit = "mm"'), "legs.left.sole.unit: expected 'm', got 'mm'"),
+                      (good.replace(', source = "test"', ""), "legs.left.sole.source: missing provenance (a non-empty string)"),
+                      (good.replace("[-0.07, 0.13]", "[0.13, -0.07]"),
+                       "legs.left.sole.x: expected [min, max] in m with min < max, got [0.13, -0.07]")):
+        assert _message(_toy(tmp_path, toml=[('foot = "left_foot"', 'foot = "left_foot"\n' + bad)])) == want
+    rb = load_rerooted(_toy(tmp_path, toml=[(f'foot = "{s}_foot"', f'foot = "{s}_foot"\n' + good) for s in ("left", "right")]))
+    assert rb.provenance["legs.left.sole.x_front"].value == 0.13 and rb.provenance["legs.left.sole.z"].source == "test"

@@ -167,7 +167,7 @@ def read_param(raw, where: str, unit: str | None = None, positive: bool = False)
     if unknown:
         raise InputError(f"{where}.{unknown[0]}: unknown field")
     v = raw["value"]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    if not _number(v):
         raise InputError(f"{where}.value: expected a finite number, got {v!r}")
     if positive and v <= 0:
         raise InputError(f"{where}.value: must be > 0, got {v!r}")
@@ -176,6 +176,10 @@ def read_param(raw, where: str, unit: str | None = None, positive: bool = False)
     if not isinstance(raw.get("unit"), str) or (unit is not None and raw["unit"] != unit):
         raise InputError(f"{where}.unit: expected {unit!r}, got {raw.get('unit')!r}")
     return Param(float(v), raw["unit"], raw["source"])
+
+
+def _number(x) -> bool:
+    return not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x)
 
 
 def _table(raw, where: str, allowed) -> dict:
@@ -207,17 +211,12 @@ def _sole(raw, where: str, foot: str, xml_links: dict, urdf_name: str) -> Sole:
         _table(raw, where, ("x", "y", "z", "unit", "source"))
         for k in ("x", "y"):
             r = raw.get(k)
-            if not (isinstance(r, list) and len(r) == 2 and all(isinstance(c, (int, float)) and not isinstance(c, bool)
-                                                                  and math.isfinite(c) for c in r) and r[0] < r[1]):
+            if not (isinstance(r, list) and len(r) == 2 and all(map(_number, r)) and r[0] < r[1]):
                 raise InputError(f"{where}.{k}: expected [min, max] in m with min < max, got {r!r}")
-        z = raw.get("z")
-        if isinstance(z, bool) or not isinstance(z, (int, float)) or not math.isfinite(z):
-            raise InputError(f"{where}.z: expected a finite number (m), got {z!r}")
-        if raw.get("unit") != "m":
-            raise InputError(f"{where}.unit: expected 'm', got {raw.get('unit')!r}")
-        if not isinstance(raw.get("source"), str) or not raw["source"].strip():
-            raise InputError(f"{where}.source: missing provenance (a non-empty string)")
-        s = Sole(float(raw["x"][0]), float(raw["x"][1]), float(raw["y"][0]), float(raw["y"][1]), float(z), raw["source"])
+        if not _number(raw.get("z")):
+            raise InputError(f"{where}.z: expected a finite number (m), got {raw.get('z')!r}")
+        z = read_param({"value": raw["z"], **{k: raw[k] for k in ("unit", "source") if k in raw}}, where, "m")
+        s = Sole(float(raw["x"][0]), float(raw["x"][1]), float(raw["y"][0]), float(raw["y"][1]), z.value, z.source)
     if not (s.x_back <= 0.0 <= s.x_front and s.y_right <= 0.0 <= s.y_left):
         raise InputError(f"{where}: the rectangle x [{s.x_back:g}, {s.x_front:g}] x y [{s.y_right:g}, {s.y_left:g}] m "
                          f"does not enclose the origin of the foot frame {foot}")

@@ -32,6 +32,12 @@ expressed in the chain joint's frame. Every URDF frame is copied into the chain 
 ``floating``: the same robot with a free-flyer ``root_joint`` at the stance toe instead of the toe
 joint (the toe angle becomes part of the base orientation), then the same actuated joints in the same
 order, as ``Biped.floating``. Units: m, kg, rad, s, N, N.m.
+
+Proven in tests/test_robot_reroot.py at random states (1e-9): every URDF frame's placement and
+velocity, the mass and CoM, and RNEA against the URDF's own floating-base model driven so that its
+stance foot moves as the chain's, with the chain's ground wrench applied to it (base residual ~0,
+torques with the sign relation); the floating model against the chain; the relabeling (1e-12). The
+convention is immaterial to the proofs: they also pass with STANCE, SWING = "left", "right".
 """
 
 from __future__ import annotations

@@ -47,15 +47,19 @@ def add_model_parser(subparsers) -> None:
     """Register ``gaitopt model [--robot PATH]``: print a summary of the robot model."""
     default = repo_root() / "problems" / "hydroid" / "hydroid.toml"
     p = subparsers.add_parser("model", help="print a summary of the robot model",
-                              description="Print a summary of the robot model.")
+                              description="Print a summary of the robot model: a Hydroid parameter file's "
+                                          "bodies, joints and parameters, or a biped description's re-rooted "
+                                          "chain, each number with its provenance.")
     p.add_argument("--robot", metavar="PATH", default=None,
-                   help=f"robot parameter file (default: $GAITOPT_ROBOT if set, else {default})")
+                   help="robot file: a Hydroid parameter file or a biped description such as "
+                        f"problems/g1/g1.toml (default: $GAITOPT_ROBOT if set, else {default})")
     p.set_defaults(handler=_run_model)
 
 
 def _run_model(args: argparse.Namespace) -> int:
-    """Handle ``gaitopt model``: delegate to gaitopt.robot.summary.print_summary, on the default robot of
-    every command (:func:`gaitopt.robot.model.default_params_path`) unless ``--robot``."""
+    """Handle ``gaitopt model``: delegate to gaitopt.robot.summary.print_summary (which tells a biped
+    description from a Hydroid parameter file), on the default robot of every command
+    (:func:`gaitopt.robot.model.default_params_path`) unless ``--robot``."""
     from gaitopt.robot.model import default_params_path  # lazy: pulls in pinocchio
     from gaitopt.robot.summary import print_summary
 

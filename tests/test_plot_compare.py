@@ -44,7 +44,7 @@ def test_overlay_curves_legend_and_boundary(pair):
 
     _, a, b = pair
     results = [load_result(a), load_result(b)]
-    models = [load_plot_model(r.urdf) for r in results]
+    models = [load_plot_model(r) for r in results]
     fig = plot_torques_compare(results, models)
     labels = [t.get_text() for t in fig.legends[0].texts]
     assert labels[:2] == ["gait A, 1.00 m/s", "gait B impactless, 1.00 m/s"]

@@ -23,31 +23,37 @@ def limits():
 
 
 def synthetic_result(limits, n=41, T=0.5, t_flat=0.35):
-    """A plausible (kinematic, not dynamic) step of gait B: the stance leg rolls forward, the swing leg
-    swings from behind to the front, the heel rises after ``t_flat``."""
+    """A plausible step of gait B of the suite's robot (the anthropometric Hydroid): :func:`synthetic_step`."""
+    model = {"urdf": URDF, "params": URDF.replace(".urdf", ".toml"), "mass": 40.75}
+    return synthetic_step(JOINT_NAMES, limits, model, n=n, T=T, t_flat=t_flat)
+
+
+def synthetic_step(joint_names, limits, model, n=41, T=0.5, t_flat=0.35):
+    """A plausible (kinematic, not dynamic) step of gait B of any biped, its joints set by role (the
+    roles of ``joint_names``: st_<role>, sw_<role>; a role not listed below stays at 0): the stance leg
+    rolls forward, the swing leg swings from behind to the front, the heel rises after ``t_flat``.
+    ``model``: the document's ``model`` (urdf, params, mass); its joint_names are ``joint_names``."""
     t = np.linspace(0.0, T, n)
     s = t / T
     toe = t > t_flat + 1e-12
-    q = np.zeros((n, 15))
-    q[:, 0] = np.where(toe, 0.3 * ((t - t_flat) / (T - t_flat)) ** 2, 0.0)
-    q[:, 1] = 0.1 * (s - 0.5)
-    q[:, 2] = 0.05 * np.sin(2 * np.pi * s)
-    q[:, 3] = -0.25 + 0.5 * s - q[:, 0]
-    q[:, 4] = -0.15 - 0.1 * np.sin(np.pi * s)
-    q[:, 5] = -(q[:, 0] + q[:, 3] + q[:, 4])  # trunk upright
-    q[:, 6] = -0.05 * np.sin(2 * np.pi * s)
-    q[:, 7] = -0.1 * (s - 0.5)
-    q[:, 8] = 0.05 * (s - 0.5)
-    q[:, 9] = 0.05 * np.sin(2 * np.pi * s)
-    q[:, 10] = 0.35 - 0.7 * s
-    q[:, 11] = 0.05 + 0.8 * np.sin(np.pi * s)
-    q[:, 12] = -(q[:, 10] + q[:, 11])  # swing foot about parallel to the ground
-    q[:, 13] = -q[:, 9]
-    q[:, 14] = -0.05 * (s - 0.5)
+    nq = len(joint_names)
+    q0 = np.where(toe, 0.3 * ((t - t_flat) / (T - t_flat)) ** 2, 0.0)
+    st = {"ankle_twist": 0.1 * (s - 0.5), "ankle_roll": 0.05 * np.sin(2 * np.pi * s),
+          "ankle_pitch": -0.25 + 0.5 * s - q0, "knee": -0.15 - 0.1 * np.sin(np.pi * s)}
+    st["hip_pitch"] = -(q0 + st["ankle_pitch"] + st["knee"])  # trunk upright
+    st.update(hip_roll=-0.05 * np.sin(2 * np.pi * s), hip_yaw=-0.1 * (s - 0.5))
+    sw = {"hip_yaw": 0.05 * (s - 0.5), "hip_roll": 0.05 * np.sin(2 * np.pi * s), "hip_pitch": 0.35 - 0.7 * s,
+          "knee": 0.05 + 0.8 * np.sin(np.pi * s)}
+    sw["ankle_pitch"] = -(sw["hip_pitch"] + sw["knee"])  # swing foot about parallel to the ground
+    sw.update(ankle_roll=-sw["hip_roll"], ankle_twist=-0.05 * (s - 0.5))
+    q = np.zeros((n, nq))
+    q[:, 0] = q0
+    for k, name in enumerate(joint_names[1:], start=1):
+        q[:, k] = {"st": st, "sw": sw}[name[:2]].get(name[3:], 0.0)
     q = np.clip(q, 0.95 * limits.lower, 0.95 * limits.upper)
     v = np.gradient(q, t, axis=0)
     a = np.gradient(v, t, axis=0)
-    tau = 0.3 * limits.torque * np.sin(2 * np.pi * s[:, None] + np.arange(15))
+    tau = 0.3 * limits.torque * np.sin(2 * np.pi * s[:, None] + np.arange(nq))
     fz = 400.0 + 60.0 * np.sin(2 * np.pi * s)
     fx, fy = -40.0 * np.cos(np.pi * s), 15.0 * np.sin(2 * np.pi * s)
     zmp = np.stack([np.where(toe, 0.0, -0.14 + 0.13 * s / (t_flat / T)),
@@ -60,9 +66,8 @@ def synthetic_result(limits, n=41, T=0.5, t_flat=0.35):
         "max_violation": 0.0, "solver": {},
         "trajectory": {"t": t, "phase": ["toe" if x else "flat" for x in toe], "q": q, "v": v, "a": a,
                        "tau": tau, "ground_wrench": wrench, "zmp": zmp},
-        "impact": {"impulse": np.zeros(6), "v_minus": np.zeros(15), "v_plus": np.zeros(15)},
-        "model": {"urdf": URDF, "params": URDF.replace(".urdf", ".toml"), "joint_names": list(JOINT_NAMES),
-                  "mass": 40.75},
+        "impact": {"impulse": np.zeros(6), "v_minus": np.zeros(nq), "v_plus": np.zeros(nq)},
+        "model": {**model, "joint_names": list(joint_names)},
         "gaitopt_version": "test", "git_commit": "unknown", "created": "2024-01-01T00:00:00+00:00",
     }
 
@@ -136,7 +141,8 @@ def test_missing_trajectory(tmp_path, capsys, limits):
 @pytest.mark.parametrize("mutate, message", [
     (lambda d: d["trajectory"].pop("zmp"), "'trajectory.zmp'"),
     (lambda d: d["model"].pop("urdf"), "'model.urdf'"),
-    (lambda d: d["model"].update(urdf="problems/none/none.urdf"), "URDF not found"),
+    (lambda d: d["model"].update(params="problems/none/none.toml"), "robot parameter file not found"),
+    (lambda d: d["model"].update(params="/etc/passwd"), "'model.params'"),
     (lambda d: d["trajectory"].update(q=np.zeros((5, 14))), "shape (5, 14)"),
     (lambda d: d["trajectory"].update(phase=["flat"] * 4 + ["heel"]), "heel"),
     (lambda d: d["model"].update(joint_names=list(JOINT_NAMES[::-1])), "joint_names"),
@@ -169,13 +175,15 @@ def test_phase_boundary_uses_flat_duration(tmp_path, limits):
 
 
 def test_plot_model_matches_biped(limits):
-    from gaitopt.plot.kinematics import load_plot_model
+    from gaitopt.plot.kinematics import PlotModel
+    from gaitopt.robot.model import default_params_path, load_biped
 
-    m = load_plot_model(URDF)
-    assert m.mass == pytest.approx(40.75)
+    m = PlotModel.of(load_biped(default_params_path()))
+    assert m.mass == pytest.approx(40.75) and m.gravity == 9.81 and m.friction == 0.75
     assert m.foot_x == pytest.approx((-0.18, 0.0)) and m.foot_y == pytest.approx((-0.04, 0.04))
     assert np.allclose(m.torque, limits.torque)
     assert np.allclose(m.lower, limits.lower) and np.allclose(m.upper, limits.upper)
+    assert m.roles == ("ankle_twist", "ankle_roll", "ankle_pitch", "knee", "hip_pitch", "hip_roll", "hip_yaw")
     p = m.points(np.zeros(15))
     assert p["trunk_top"] == pytest.approx(p["trunk_center"] + [0, 0, 0.346])
     assert p["sw_toe"] == pytest.approx([0, 0.16, 0], abs=1e-12)

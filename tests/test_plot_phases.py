@@ -16,7 +16,7 @@ def gait_b(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("phases")
     res = load_result(write(d / "b.json", gait_b_from_a()))
-    return res, load_plot_model(res.urdf)
+    return res, load_plot_model(res)
 
 
 def test_toe_spans(gait_b, tmp_path):

@@ -102,8 +102,10 @@ def test_E_is_a_signed_reversal_and_an_involution(biped):
     np.testing.assert_array_equal(E @ E, np.eye(NA))
     np.testing.assert_array_equal(np.abs(E), np.fliplr(np.eye(NA)))
     # pitch (y) joints flip sign, roll (x) and yaw (z) keep it
+    # (the axis read from Pinocchio's joint model, e.g. JointModelRY)
     for k, name in enumerate(biped.actuated_names):
-        assert E[k, NA - 1 - k] == (-1.0 if biped.axis(name) == "y" else 1.0), name
+        axis = biped.chain.joints[biped.chain.getJointId(name)].shortname()[-1].lower()
+        assert E[k, NA - 1 - k] == (-1.0 if axis == "y" else 1.0), name
     rng = np.random.default_rng(3)
     for _ in range(5):
         q = biped.random_q(rng)

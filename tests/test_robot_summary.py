@@ -1,4 +1,7 @@
-"""Tests for gaitopt.robot.summary (``gaitopt model``)."""
+"""Tests for gaitopt.robot.summary (``gaitopt model``): a Hydroid parameter file, and a biped description
+(the G1, which needs example-robot-data)."""
+
+import importlib.metadata
 
 import pytest
 
@@ -69,3 +72,46 @@ def test_print_summary_directly(capsys):
 
     print_summary(argparse.Namespace(robot=str(ROBOT)))
     assert "Parameters and their provenance" in capsys.readouterr().out
+
+
+# --- a biped description (any flat-footed URDF robot): the re-rooted chain ------------------------------
+try:
+    importlib.metadata.distribution("example-robot-data")
+    HAVE_ERD = True
+except importlib.metadata.PackageNotFoundError:
+    HAVE_ERD = False
+needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="example-robot-data is not installed (pip install gaitopt[robots])")
+
+
+@needs_erd
+def test_model_of_the_g1_prints_its_chain(capsys):
+    """``gaitopt model --robot problems/g1/g1.toml``: the re-rooted chain, its 13 joints in order with the
+    URDF joint each stands for, and the provenance of the description's numbers; exit 0."""
+    import re
+
+    from gaitopt.robot.model import load_biped
+
+    g1 = problems_dir() / "g1" / "g1.toml"
+    assert cli.main(["model", "--robot", str(g1)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("Robot 'g1' (re-rooted URDF)") and "13 coordinates (toe + 12 actuated)" in " ".join(out.split())
+    names = load_biped(g1).joint_names
+    assert len(names) == 13
+    rows = [ln.split() for ln in out.splitlines() if re.match(r"^\s*\d+ (toe|st_|sw_)\S*\s+(\(passive|\S+_joint)", ln)]
+    assert [r[1] for r in rows] == list(names)
+    assert rows[3][2] == "right_knee_joint" and rows[10][2] == "left_knee_joint"
+    assert "Values and their provenance (g1.toml)" in out and "friction" in out
+    assert max(len(ln) for ln in out.splitlines()) <= WIDTH
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('[biped]\nname = "x"\n', "biped.urdf"),
+    ('[biped]\nname = "x"\nurdf = "missing.urdf"\n', "missing.urdf"),
+    ("[robot\n", "TOML"),
+])
+def test_model_of_a_bad_robot_file_is_one_line(tmp_path, capsys, one_line_error, text, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert cli.main(["model", "--robot", str(path)]) == 2
+    assert needle in one_line_error()
+    assert capsys.readouterr().out == ""

@@ -1,30 +1,30 @@
 """The biped's symbolic dynamics: one CasADi Function per concept.
 
 Every Function has SX inside (cheap to call from MX graphs and to ``map`` over a mesh) and takes the
-chain's coordinates ``q, v, a`` (15,) = (toe q0, motorised q1..q14). Quantities are in SI units, in
+chain's coordinates ``q, v, a`` (nq,) = (toe q0, motorised q1..q_na); the Hydroid: nq = 15. Quantities are in SI units, in
 world axes, with moments about the stance toe O_s (the world origin, centre of the foot tip).
 
 ================================  ===========================================  ============================
 Function                          inputs -> outputs                            paper
 ================================  ===========================================  ============================
-``inverse_dynamics``              q, v, a -> tau (15,), wrench (6,)            NE(q, qd, qdd), (1), (4)
+``inverse_dynamics``              q, v, a -> tau (nq,), wrench (6,)            NE(q, qd, qdd), (1), (4)
 ``flat_contact``                  wrench -> g (6,) >= 0                        f_z > 0, friction, ZMP (3)
 ``toe_contact``                   wrench -> g (4,) >= 0                        f_z > 0, friction, ZMP (11)
 ``zmp``                           wrench -> (x, y)                             (2)
 ``com``                           q -> c (3,)
 ``angular_momentum``              q, v -> sigma (3,) about O_s                 (7)-(8); sigma_ys = [1]
-``mass_matrix``                   q -> M (15, 15)
+``mass_matrix``                   q -> M (nq, nq)
 ``placement_<frame>``             q -> p (3,), R (3, 3)
 ``velocity_<frame>``              q, v -> linear (3,), angular (3,)
-``floating_velocity_<frame>``     q, V (20,) -> linear (3,), angular (3,)
-``impact``                        q, v- -> V+ (20,), impulse (6,)              (12)
+``floating_velocity_<frame>``     q, V (nq+5,) -> linear (3,), angular (3,)
+``impact``                        q, v- -> V+ (nq+5,), impulse (6,)             (12)
 ``impact_residual``               q, v-, V+, impulse -> r (26,) = 0            (12)
 ``relabel``                       q, v -> q', v'                               (15)-(17)
 ================================  ===========================================  ============================
 
 ``wrench = (f_x, f_y, f_z, m_x, m_y, m_z)`` is the ground's action on the stance foot. The torque tau[0]
 of the passive toe equals m_y in the toe's own frame; in the toe-rotation subphase tau[0] = 0 is eq. (6).
-``V = (v_base, w_base, qd1..qd14)`` is the floating-base velocity: base = stance foot, frame at its toe
+``V = (v_base, w_base, qd1..qd_na)`` is the floating-base velocity: base = stance foot, frame at its toe
 (rotated by q0 about y), twist in that frame (Pinocchio's free-flyer convention). ``impulse`` = (force,
 moment) impulse of the ground on the landing foot, about its toe, world axes (N.s, N.m.s).
 
@@ -68,7 +68,7 @@ class BipedDynamics:
     # ------------------------------------------------------------------ single support ---------------
     @cached_property
     def inverse_dynamics(self) -> ca.Function:
-        """Joint torques (15,) and ground wrench (6,) on the stance foot, about O_s, world axes."""
+        """Joint torques (nq,) and ground wrench (6,) on the stance foot, about O_s, world axes."""
         q, v, a = _sym("q", self.nq), _sym("v", self.nq), _sym("a", self.nq)
         tau, f, kin = self.tree.rnea(q, v, a)
         wrench = sp.vec6(sp.act_force(kin.oMi[1], f[1]))  # joint 1 (toe) hangs from the world at O_s
@@ -123,7 +123,7 @@ class BipedDynamics:
 
     @cached_property
     def mass_matrix(self) -> ca.Function:
-        """Joint-space inertia M(q) (15, 15) of the chain = d tau / d a (exact, by CasADi)."""
+        """Joint-space inertia M(q) (nq, nq) of the chain = d tau / d a (exact, by CasADi)."""
         q, a = _sym("q", self.nq), _sym("a", self.nq)
         tree_no_g = self.tree
         tau, _, _ = tree_no_g.rnea(q, ca.DM.zeros(self.nq), a)
@@ -159,7 +159,7 @@ class BipedDynamics:
         return self.ftree.forward(q[1:], V, ca.DM.zeros(self.nv), base), base
 
     def floating_velocity(self, frame: str) -> ca.Function:
-        """Twist (world axes) of a named frame for a floating-base velocity V (20,) at configuration q."""
+        """Twist (world axes) of a named frame for a floating-base velocity V (nq + 5,) at configuration q."""
         key = f"floating_velocity_{frame}"
         if key not in self._frames:
             fid = self.biped.frame_id(frame, self.biped.floating)
@@ -171,7 +171,7 @@ class BipedDynamics:
 
     @cached_property
     def _impact_terms(self) -> ca.Function:
-        """q -> floating-base mass matrix M (20, 20) and the landing foot's contact Jacobian J (6, 20)
+        """q -> floating-base mass matrix M (nv, nv) and the landing foot's contact Jacobian J (6, nv), nv = nq + 5
         (twist of ``sw_toe``, world axes), both exact derivatives of the recursion."""
         q, V, A = _sym("q", self.nq), _sym("V", self.nv), _sym("A", self.nv)
         base = (sp.rot((0.0, 1.0, 0.0), q[0]), ca.DM.zeros(3))
@@ -188,13 +188,13 @@ class BipedDynamics:
         return ca.Function("impact_terms", [q], [ca.densify(M), ca.densify(J)], ["q"], ["M", "J"])
 
     def floating_from_chain(self, v):
-        """Chain velocity (15,) -> floating-base velocity (20,): the base rotates about the toe line."""
+        """Chain velocity (nq,) -> floating-base velocity (nq + 5,): the base rotates about the toe line."""
         return ca.vertcat(ca.DM.zeros(4), v[0], 0, v[1:])
 
     @cached_property
     def impact_residual(self) -> ca.Function:
         """Rigid inelastic impact (12) as equations, for a transcription to impose:
-        M (V+ - V-) - J' I = 0 (20,) and J V+ = 0 (6,): the landing foot (flat) is at rest after."""
+        M (V+ - V-) - J' I = 0 (nq + 5,) and J V+ = 0 (6,): the landing foot (flat) is at rest after."""
         q, vm, Vp, imp = _sym("q", self.nq), _sym("v_minus", self.nq), _sym("V_plus", self.nv), _sym("impulse", 6)
         M, J = self._impact_terms(q)
         Vm = self.floating_from_chain(vm)
@@ -203,7 +203,7 @@ class BipedDynamics:
 
     @cached_property
     def impact(self) -> ca.Function:
-        """Impact map (12): pre-impact chain state (q, v-) -> post-impact floating velocity V+ (20,) and
+        """Impact map (12): pre-impact chain state (q, v-) -> post-impact floating velocity V+ (nq + 5,) and
         the impulse (6,) on the landing foot, solving [M -J'; J 0] [V+; I] = [M V-; 0]."""
         q, vm = ca.MX.sym("q", self.nq), ca.MX.sym("v_minus", self.nq)
         M, J = self._impact_terms(q)

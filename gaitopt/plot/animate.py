@@ -184,14 +184,13 @@ def _render(scene: _Scene, writer, outfile) -> None:
 def make_animation(result_path, out=None, steps: int = 4, fps: float = 20.0,
                    slowdown: float | None = None) -> Path:
     """Animate ``steps`` steps of the result at ``result_path`` into ``out`` (.gif or .mp4; default
-    ``<stem>_walk.gif`` beside the result). Every input is checked before any frame is drawn."""
+    ``<stem>_walk.gif`` beside the result), on the robot of its robot file (``model.params``, any robot
+    kind). Every input is checked before any frame is drawn."""
     from gaitopt.io import commit_all, prove_writable, stage
 
     res: Result = load_result(result_path)
     out = check_options(steps, fps, slowdown, out if out is not None else res.path.with_name(f"{res.stem}_walk.gif"))
-    biped = load_model(res)
-    if res.joint_names is not None and tuple(res.joint_names) != tuple(biped.joint_names):
-        raise InputError(f"{res.path}: model.joint_names do not match the joints of {biped.urdf_path}")
+    biped = load_model(res)  # the validated robot file, its joint names checked (never model.urdf)
     if not res.t[-1] > res.t[0]:
         raise InputError(f"{res.path}: 'trajectory.t' spans no time (t[0] = t[-1] = {res.t[0]!r})")
     prove_writable(out)

@@ -72,8 +72,8 @@ def _run_animate(args: argparse.Namespace) -> int:
 def make_figures(result_path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     """Load ``result_path``, draw every figure and write it to ``out_dir``; return the written paths.
 
-    All input is validated (result file: every array's shape and finiteness; URDF; the output
-    directory, by creating a file in it) before anything is drawn, and the figures are written all or
+    All input is validated (result file: every array's shape and finiteness; its robot file, inside
+    ``problems/``, and its joint names; the output directory, by creating a file in it) before anything is drawn, and the figures are written all or
     none: each is rendered to a temporary file, and they are renamed together at the end (an error or
     an interrupt before that leaves no new figure, and no temporary file).
     """
@@ -92,16 +92,15 @@ def make_comparison(result_paths, out_dir: str | Path | None = None) -> list[Pat
 
 
 def _load(result_path):
+    """The figures' view of a result file and the drawing model of its robot (the validated robot file
+    ``model.params``, its joint names checked; ``model.urdf`` is never opened)."""
     from gaitopt.inputs import check_regular
     from gaitopt.plot.kinematics import load_plot_model
     from gaitopt.plot.result import load_result
 
     check_regular(result_path, "result file", missing_ok=True)  # before it is opened: a FIFO would hang the read
     res = load_result(result_path)
-    model = load_plot_model(res.urdf)
-    if res.joint_names is not None and tuple(res.joint_names) != model.joint_names:
-        raise InputError(f"{res.path}: model.joint_names do not match the joints of {model.urdf}")
-    return res, model
+    return res, load_plot_model(res)
 
 
 def _write_figures(out_dir, default_dir: Path, stem: str, figures: dict, args: tuple) -> list[Path]:

@@ -3,19 +3,20 @@
 Torques and joint angles are drawn against the normalised step time s = (t - t_0) / T in [0, 1], so that
 gaits of different step durations T share an axis. Each result's flat -> toe boundary is marked, in its
 colour, at s = T_f / T; the legend names each result's gait (with "impactless" when
-``options.impactless`` is true) and speed.
+``options.impactless`` is true) and speed. One row per leg role (:func:`gaitopt.plot.kinematics.leg_roles`)
+of the first result's robot, then any role only another robot has; each result is drawn in the panel of
+its own joint of that role (results of different robots: the panel titles name the joint without its
+index, and no limits are drawn). Angles in deg, torques in N.m.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from gaitopt.plot.joints import _pretty
-from gaitopt.plot.kinematics import PlotModel
+from gaitopt.plot.joints import figure_height, pretty_name
+from gaitopt.plot.kinematics import LEGS, PlotModel
 from gaitopt.plot.result import Result
 from gaitopt.plot.save import new_figure
-from gaitopt.robot.params import LEG_JOINTS
-from gaitopt.robot.urdf import JOINT_NAMES
 
 #: the paper's colours first (A blue, B red)
 COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive")
@@ -28,9 +29,10 @@ def color(i: int) -> str:
     return COLORS[i % len(COLORS)]
 
 
-def _panel(ax, results, column, scale, lo, hi, title, unit):
-    ys = [scale * column(res) for res in results]
-    for i, (res, y) in enumerate(zip(results, ys)):
+def _panel(ax, curves, scale, lo, hi, title, unit):
+    """``curves``: (colour index, result, values (N,)) of the results that have this panel's joint."""
+    ys = [scale * y for _, _, y in curves]
+    for (i, res, _), y in zip(curves, ys):
         ax.plot(res.normalised_time(), y, color=color(i), lw=1.3)
         T = float(res.t[-1] - res.t[0])
         for tb in res.phase_boundaries():
@@ -46,6 +48,25 @@ def _panel(ax, results, column, scale, lo, hi, title, unit):
     ax.set_title(title, fontsize=9, loc="left")
     ax.tick_params(labelsize=7.5)
     ax.grid(True, alpha=0.3)
+
+
+def _roles(models) -> tuple[str, ...]:
+    """The first robot's leg roles, then those only a later robot has (each once)."""
+    return tuple(dict.fromkeys(r for m in models for r in m.roles))
+
+
+def _cell(ax, results, models, leg, role, column, scale, same, lo, hi, symbol, unit) -> None:
+    """The panel of joint ``<leg>_<role>`` (``leg`` None: the passive toe): one curve per result whose
+    robot has it, ``column(res, j)`` its values; a blank cell if none has it."""
+    idx = [0 if leg is None else m.index(leg, role) for m in models]
+    curves = [(i, res, column(res, j)) for i, (res, j) in enumerate(zip(results, idx)) if j is not None]
+    if not curves:
+        ax.axis("off")
+        return
+    j = idx[0]
+    name = "toe" if leg is None else f"{leg}_{role}"
+    title = f"${symbol}_{{{j}}}$ {pretty_name(name)}" if len(set(idx)) == 1 else pretty_name(name)
+    _panel(ax, curves, scale, lo[j] if same else None, hi[j] if same else None, title, unit)
 
 
 def _legend(fig, results, with_limits: bool, with_boundary: bool):
@@ -67,7 +88,9 @@ def _grid(fig, rows):
 
 
 def _same_model(models) -> bool:
-    return all(m.urdf == models[0].urdf for m in models)
+    """All results are of the same robot (file and joints): its limits can be drawn."""
+    return all(m.source.resolve() == models[0].source.resolve() and m.joint_names == models[0].joint_names
+               for m in models)
 
 
 def _any_boundary(results) -> bool:
@@ -81,16 +104,17 @@ def _subtitle(results, same: bool) -> str:
 
 
 def plot_torques_compare(results: list[Result], models: list[PlotModel]):
-    """14 panels: the motorised joints' torques of every result, with the +-limits of their model."""
+    """One panel per motorised joint (a row per leg role): the torques (N.m) of every result, with the
+    +-limits of their robot when they share one."""
     same = _same_model(models)
-    fig = new_figure(10.0, 13.0)
-    axs = _grid(fig, len(LEG_JOINTS))
-    for r, kind in enumerate(LEG_JOINTS):
-        for c, side in enumerate(("st", "sw")):
-            j = JOINT_NAMES.index(f"{side}_{kind}")
-            lim = float(models[0].torque[j]) if same else None
-            _panel(axs[r, c], results, lambda res, j=j: res.tau[:, j], 1.0, None if lim is None else -lim, lim,
-                   f"$\\tau_{{{j}}}$ {_pretty(JOINT_NAMES[j])}", "N·m")
+    roles = _roles(models)
+    lim = models[0].torque
+    fig = new_figure(10.0, figure_height(len(roles), 13.0, 7))
+    axs = _grid(fig, len(roles))
+    for r, role in enumerate(roles):
+        for c, side in enumerate(LEGS):
+            _cell(axs[r, c], results, models, side, role, lambda res, j: res.tau[:, j], 1.0, same, -lim, lim,
+                  "\\tau", "N·m")
             axs[r, c].set_ylabel("torque (N·m)", fontsize=8)
     fig.suptitle("Joint torques \u2014 " + _subtitle(results, same), fontsize=10)
     _legend(fig, results, same, _any_boundary(results))
@@ -98,17 +122,17 @@ def plot_torques_compare(results: list[Result], models: list[PlotModel]):
 
 
 def plot_angles_compare(results: list[Result], models: list[PlotModel]):
-    """15 panels: every chain angle (deg) of every result, the passive toe in the last row."""
+    """One panel per chain angle (deg; a row per leg role) of every result, the passive toe in the last
+    row, with the limits of their robot when they share one."""
     same = _same_model(models)
+    roles = _roles(models)
     lo, hi = np.degrees(models[0].lower), np.degrees(models[0].upper)
-    fig = new_figure(10.0, 14.0)
-    axs = _grid(fig, len(LEG_JOINTS) + 1)
-    cells = [(axs[r, c], JOINT_NAMES.index(f"{side}_{kind}"))
-             for r, kind in enumerate(LEG_JOINTS) for c, side in enumerate(("st", "sw"))]
-    cells.append((axs[-1, 0], 0))
-    for ax, j in cells:
-        _panel(ax, results, lambda res, j=j: res.q[:, j], 180.0 / np.pi, lo[j] if same else None, hi[j],
-               f"$q_{{{j}}}$ {_pretty(JOINT_NAMES[j])}", "deg")
+    fig = new_figure(10.0, figure_height(len(roles) + 1, 14.0, 8))
+    axs = _grid(fig, len(roles) + 1)
+    cells = [(axs[r, c], side, role) for r, role in enumerate(roles) for c, side in enumerate(LEGS)]
+    cells.append((axs[-1, 0], None, "toe"))
+    for ax, side, role in cells:
+        _cell(ax, results, models, side, role, lambda res, j: res.q[:, j], 180.0 / np.pi, same, lo, hi, "q", "deg")
         ax.set_ylabel("angle (deg)", fontsize=8)
     ax = axs[-1, 1]
     ax.axis("off")

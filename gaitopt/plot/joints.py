@@ -1,27 +1,39 @@
 """Joint torques (paper Fig. 7) and joint angles (Fig. 8) vs time, with their limits.
 
-The grid has one row per joint kind (ankle twist, roll, pitch, knee, hip pitch, roll, yaw), the stance
-(right) leg on the left and the swing (left) leg on the right; the angle figure adds the passive toe.
+The grid has one row per leg role of the robot (the roles of its stance joints in chain order from the
+ankle, :func:`gaitopt.plot.kinematics.leg_roles`: the Hydroid's 7, ankle twist, roll, pitch, knee, hip
+pitch, roll, yaw; the G1's 6), the stance (right) leg on the left and the swing (left) leg on the right;
+the angle figure adds the passive toe. Angles in deg, torques in N.m, time in s.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from gaitopt.plot.kinematics import PlotModel
+from gaitopt.plot.kinematics import LEGS, PlotModel
 from gaitopt.plot.result import Result
 from gaitopt.plot.save import mark_phases, new_figure
-from gaitopt.robot.params import LEG_JOINTS
-from gaitopt.robot.urdf import JOINT_NAMES
 
 LIMIT_STYLE = dict(color="tab:red", ls="--", lw=1.0)
 
 
-def _pretty(name: str) -> str:
+def pretty_name(name: str) -> str:
+    """A joint's name for a panel title: "toe (passive)", "stance knee", "swing hip pitch"."""
     if name == "toe":
         return "toe (passive)"
     side = "stance" if name.startswith("st_") else "swing"
     return f"{side} {name[3:].replace('_', ' ')}"
+
+
+def figure_height(rows: int, base: float, base_rows: int) -> float:
+    """Height (inches) of a grid of ``rows`` rows of panels, scaled from ``base`` inches for ``base_rows``
+    rows (the Hydroid's: 7 rows of torques in 13 in, 8 rows of angles in 14 in)."""
+    return base * rows / base_rows
+
+
+def _blank(ax) -> None:
+    """A cell of a role the robot's leg lacks (a robot whose legs differ: none of those the figures know)."""
+    ax.axis("off")
 
 
 def _grid(fig, rows: int):
@@ -37,7 +49,7 @@ def _panel(ax, t, y, lo, hi, res, name, unit, index, symbol="q", show_limits=Tru
         ax.axhline(lo, **LIMIT_STYLE)
         ax.axhline(hi, **LIMIT_STYLE)
     mark_phases(ax, res.phase_boundaries(), toe_spans=res.toe_spans())
-    ax.set_title(f"${symbol}_{{{index}}}$ {_pretty(name)}", fontsize=9, loc="left")
+    ax.set_title(f"${symbol}_{{{index}}}$ {pretty_name(name)}", fontsize=9, loc="left")
     ax.set_ylabel(unit, fontsize=8)
     ax.tick_params(labelsize=7.5)
     ax.grid(True, alpha=0.3)
@@ -58,14 +70,17 @@ def _legend(fig, bounds, what: str):
 
 
 def plot_torques(res: Result, model: PlotModel):
-    """14 panels: the motorised joints' torques with +-limit."""
+    """One panel per motorised joint (2 rows of roles): its torque (N.m) with the +-limit."""
     t, bounds = res.t, res.phase_boundaries()
-    fig = new_figure(10.0, 13.0)
-    axs = _grid(fig, len(LEG_JOINTS))
-    for r, kind in enumerate(LEG_JOINTS):
-        for c, side in enumerate(("st", "sw")):
-            name = f"{side}_{kind}"
-            j = JOINT_NAMES.index(name)
+    roles = model.roles
+    fig = new_figure(10.0, figure_height(len(roles), 13.0, 7))
+    axs = _grid(fig, len(roles))
+    for r, role in enumerate(roles):
+        for c, side in enumerate(LEGS):
+            name, j = f"{side}_{role}", model.index(side, role)
+            if j is None:
+                _blank(axs[r, c])
+                continue
             lim, y = model.torque[j], res.tau[:, j]
             ax = axs[r, c]
             _panel(ax, t, y, -lim, lim, res, name, "torque (N·m)", j, symbol="\\tau")
@@ -79,15 +94,20 @@ def plot_torques(res: Result, model: PlotModel):
 
 
 def plot_angles(res: Result, model: PlotModel):
-    """15 panels: every chain angle (deg) with its limits; the passive toe in the last row."""
+    """One panel per chain angle (deg) with its limits: a row per leg role, the passive toe in the last
+    row."""
     t, bounds = res.t, res.phase_boundaries()
     q, lo, hi = np.degrees(res.q), np.degrees(model.lower), np.degrees(model.upper)
-    fig = new_figure(10.0, 14.0)
-    axs = _grid(fig, len(LEG_JOINTS) + 1)
-    for r, kind in enumerate(LEG_JOINTS):
-        for c, side in enumerate(("st", "sw")):
-            j = JOINT_NAMES.index(f"{side}_{kind}")
-            _panel(axs[r, c], t, q[:, j], lo[j], hi[j], res, JOINT_NAMES[j], "angle (deg)", j)
+    roles = model.roles
+    fig = new_figure(10.0, figure_height(len(roles) + 1, 14.0, 8))
+    axs = _grid(fig, len(roles) + 1)
+    for r, role in enumerate(roles):
+        for c, side in enumerate(LEGS):
+            j = model.index(side, role)
+            if j is None:
+                _blank(axs[r, c])
+                continue
+            _panel(axs[r, c], t, q[:, j], lo[j], hi[j], res, model.joint_names[j], "angle (deg)", j)
     _panel(axs[-1, 0], t, q[:, 0], lo[0], hi[0], res, "toe", "angle (deg)", 0)
     ax = axs[-1, 1]  # gait summary in the spare cell
     ax.axis("off")

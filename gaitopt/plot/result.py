@@ -1,7 +1,10 @@
 """The figures' view of a result file (read and validated by :class:`gaitopt.result.file.ResultFile`).
 
 Every problem raises :class:`gaitopt.errors.InputError` with a one-line message naming the file and
-the key.
+the key. The robot of a result is its ``model.params`` (the robot file: a Hydroid parameter file or a
+biped description), validated to lie inside the repository's ``problems/``
+(:meth:`gaitopt.result.file.ResultFile.robot_path`); ``model.urdf`` is informational only and is
+never opened (a result file is untrusted input).
 """
 
 from __future__ import annotations
@@ -13,25 +16,24 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.errors import InputError
-from gaitopt.robot.model import (
-    NQ,  # the figures draw the Hydroid's chain (its 15 coordinates)
-)
 
 PHASES = ("flat", "toe")
 
 
 @dataclass(frozen=True)
 class Result:
-    """What the figures need from a result file. Arrays have one row per sample (N >= 2)."""
+    """What the figures need from a result file. Arrays have one row per sample (N >= 2) and one column
+    per chain coordinate (nq: the passive toe, then the stance leg ankle to hip, the swing leg hip to
+    ankle; 15 for the Hydroid, 13 for the G1)."""
 
     path: Path
     gait: str
     speed: float
-    urdf: str  #: as stored in the JSON (relative to the repo root, or absolute)
+    urdf: str  #: ``model.urdf`` as stored in the JSON: informational, never opened
     t: np.ndarray  #: (N,) s
     phase: np.ndarray  #: (N,) "flat" | "toe"
-    q: np.ndarray  #: (N, 15) rad
-    tau: np.ndarray  #: (N, 15) N.m
+    q: np.ndarray  #: (N, nq) rad
+    tau: np.ndarray  #: (N, nq) N.m
     wrench: np.ndarray  #: (N, 6) fx, fy, fz (N), mx, my, mz (N.m) at the stance toe
     zmp: np.ndarray  #: (N, 2) m, relative to the stance toe
     joint_names: tuple[str, ...] | None = None
@@ -43,7 +45,17 @@ class Result:
     method: str | None = None
     impactless: bool = False  #: ``options.impactless`` (the swing foot lands at rest: no impulse)
     toe_angle_deg: float | None = None  #: final toe angle q0 (deg), gait B
-    params: str | None = None  #: ``model.params``: the parameter file (relative to the repo root)
+    params: str | None = None  #: ``model.params`` as stored: the robot file (relative to the repo root)
+    robot: Path | None = None  #: the robot file, resolved and validated inside ``problems/``
+    file: object = field(default=None, repr=False, compare=False)  #: the :class:`~gaitopt.result.file.ResultFile`
+
+    def biped(self):
+        """The robot of the result (:class:`~gaitopt.robot.model.Biped`), loaded from its validated robot
+        file, never from ``model.urdf``; InputError (one line) if it cannot be loaded or its joints are not
+        the result's ``model.joint_names`` (:meth:`gaitopt.result.file.ResultFile.biped`)."""
+        if self.file is None:
+            raise InputError(f"{self.path}: no result file to take the robot from")
+        return self.file.biped()
 
     @property
     def n(self) -> int:
@@ -109,31 +121,25 @@ class Result:
 
 def load_result(path: str | Path) -> Result:
     """Read and validate the result file at ``path`` (:meth:`gaitopt.result.file.ResultFile.load`: every
-    key, shape and value, one line naming the key otherwise) and take the figures' view of it. The
-    model's URDF named in the result must resolve inside the repository's ``problems/``."""
-    from gaitopt.provenance import problems_dir, repo_root
+    key, shape and value, one line naming the key otherwise) and take the figures' view of it. Its robot
+    file (``model.params``) must exist inside the repository's ``problems/``; ``model.urdf`` is not
+    looked at (the figures draw the robot of the robot file: :meth:`Result.biped`)."""
     from gaitopt.result import ResultFile
-    from gaitopt.result.schema import inside
 
     rf = ResultFile.load(path)
     p = Path(path)
     tr = rf.trajectory
     if tr is None:
         raise InputError(f"{p}: no trajectory to draw (status {rf.status.value})")
-    urdf = Path(rf.model.urdf)
-    if not inside(urdf if urdf.is_absolute() else repo_root() / urdf, problems_dir()):
-        raise InputError(f"{p}: 'model.urdf' {rf.model.urdf!r} is not inside {problems_dir()}")
-    if rf.model.params and not inside(Path(rf.model.params) if Path(rf.model.params).is_absolute()
-                                      else repo_root() / rf.model.params, problems_dir()):
-        raise InputError(f"{p}: 'model.params' {rf.model.params!r} is not inside {problems_dir()}")
-    if len(rf.model.joint_names) != NQ:
-        raise InputError(f"{p}: 'model.joint_names' must be a list of {NQ} strings (the figures draw the Hydroid)")
+    if not rf.model.params:
+        raise InputError(f"{p}: missing key 'model.params' (the robot file the result was solved for)")
+    robot = rf.robot_path()  # InputError unless inside problems/ and a file
     return Result(
         path=p, gait=rf.gait, speed=rf.speed, urdf=rf.model.urdf, t=tr.t, phase=np.array(tr.phase, dtype=str),
         q=tr.q, tau=tr.tau, wrench=tr.ground_wrench, zmp=tr.zmp, joint_names=tuple(rf.model.joint_names),
         durations=dict(rf.durations), step_length=_opt(rf.step_length), step_width=_opt(rf.step_width),
         cost=_opt(rf.cost), status=rf.status.value, method=rf.method.name, impactless=rf.impactless,
-        params=rf.model.params or None, toe_angle_deg=_opt(rf.toe_angle_deg))
+        params=rf.model.params, robot=robot, file=rf, toe_angle_deg=_opt(rf.toe_angle_deg))
 
 
 def _opt(x):

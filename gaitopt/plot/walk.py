@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
+from gaitopt.plot.kinematics import trunk_height
 from gaitopt.plot.result import Result
 from gaitopt.robot.model import Biped
 
@@ -32,19 +33,9 @@ POINTS = tuple(f"{s}_{n}" for s in ("st", "sw") for n in (*FOOT, "knee", "hip_pi
 
 
 def load_model(res: Result) -> Biped:
-    """The biped of the result's ``model.params`` (relative to the repository root, or absolute)."""
-    from pathlib import Path
-
-    from gaitopt.provenance import repo_root
-    from gaitopt.robot.model import load_biped
-
-    if res.params is None:
-        raise InputError(f"{res.path}: missing key 'model.params' (the robot's parameter file)")
-    p = Path(res.params)
-    path = p if p.is_absolute() else repo_root() / p
-    if not path.is_file():
-        raise InputError(f"robot parameter file not found: {path} (model.params = {res.params!r})")
-    return load_biped(path)
+    """The biped of the result: its robot file ``model.params``, validated inside ``problems/``, its joint
+    names checked (:meth:`gaitopt.plot.result.Result.biped`; ``model.urdf`` is never opened)."""
+    return res.biped()
 
 
 @dataclass
@@ -59,8 +50,12 @@ class Walk:
     def __post_init__(self):
         m = self.biped.chain
         self._data = m.createData()
+        missing = [n for n in POINTS if not m.existFrame(n)]
+        if missing:
+            raise InputError(f"robot {self.biped.name} ({self.biped.source}): frame {missing[0]!r} missing "
+                             "(the animation draws it)")
         self._fid = {n: m.getFrameId(n) for n in POINTS}
-        self.trunk_length = float(self.biped.params.segments["trunk_length"].value)
+        self.trunk_length = trunk_height(m, self.biped.trunk_length)  #: m, drawn above the trunk centre
         landing = self.model_points(self.res.q[-1], placements=True)["sw_toe"]
         self.maps = [np.eye(4)]
         for _ in range(self.steps):
@@ -75,7 +70,7 @@ class Walk:
         return self.steps * self.step_duration
 
     def model_points(self, q: np.ndarray, placements: bool = False) -> dict[str, np.ndarray]:
-        """Positions (3,) of :data:`POINTS` and ``trunk_top`` in the step's model frame at q (15,); with
+        """Positions (3,) of :data:`POINTS` and ``trunk_top`` in the step's model frame at q (nq,); with
         ``placements``, the homogeneous placements (4, 4) of :data:`POINTS` instead."""
         m, d = self.biped.chain, self._data
         pin.framesForwardKinematics(m, d, np.asarray(q, dtype=float))

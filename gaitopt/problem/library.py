@@ -34,20 +34,20 @@ def _mg(biped) -> float:
 
 # ----------------------------------------------------------------------------- path constraints ------
 def torque_limits(biped) -> PathConstraint:
-    """|Gamma_j| <= Gamma_j^max for the 14 motorised joints (N.m; scale: the limit)."""
+    """|Gamma_j| <= Gamma_j^max for the motorised joints (N.m; scale: the limit)."""
     lim = biped.limits.torque[1:]
     return PathConstraint("torque", lambda c: c.tau[1:], -lim, lim, lim, doc="actuator torque limits",
                           margin=BACKOFF * lim, check="torque")
 
 
 def joint_angle_limits(biped) -> PathConstraint:
-    """Joint angle limits of q1..q14 (rad; scale 1 rad)."""
+    """Joint angle limits of the motorised joints q1..q_na (rad; scale 1 rad)."""
     lo, hi = biped.limits.lower[1:], biped.limits.upper[1:]
     return PathConstraint("joint_angle", lambda c: c.q[1:], lo, hi, 1.0, doc="joint ranges", check="joint_angle")
 
 
 def joint_velocity_limits(biped) -> PathConstraint:
-    """|qdot_j| <= qdot_j^max for the 14 motorised joints (rad/s; scale: the limit)."""
+    """|qdot_j| <= qdot_j^max for the motorised joints (rad/s; scale: the limit)."""
     lim = biped.limits.velocity[1:]
     return PathConstraint("joint_velocity", lambda c: c.v[1:], -lim, lim, lim, doc="actuator speed limits", check="joint_velocity")
 
@@ -169,7 +169,7 @@ def step_speed() -> EventConstraint:
 def impact_equations(biped) -> EventConstraint:
     """Rigid inelastic impact (12): M (V+ - V-) = J' I and J V+ = 0 (N.s and m/s)."""
     mg = _mg(biped)
-    scale = np.concatenate([np.full(20, 0.1 * mg * 0.05), np.full(6, 0.01)])
+    scale = np.concatenate([np.full(biped.dims.nv_float, 0.1 * mg * 0.05), np.full(6, 0.01)])
     return EventConstraint("impact", lambda e: e.dyn.impact_residual(e.q_end, e.v_end, e.V_plus, e.impulse),
                            0.0, 0.0, scale, doc="impact model (12)", check="impact")
 
@@ -263,5 +263,5 @@ def impulse_share_max(biped, share: float) -> EventConstraint:
 
 # ----------------------------------------------------------------------------- costs -----------------
 def torque_squared() -> CostTerm:
-    """Gamma' Gamma over the 14 motorised joints (N^2.m^2), eq. (34) once divided by d."""
+    """Gamma' Gamma over the motorised joints (N^2.m^2), eq. (34) once divided by d."""
     return CostTerm("torque_squared", lambda c: ca.sumsqr(c.tau[1:]), doc="(1/d) int Gamma'Gamma dt (34)", check="torque_squared")

@@ -158,7 +158,7 @@ class ResultFile:
                   "total_wall_time_s": sum(s["wall_time_s"] + s["build_time_s"] for s in stages)}
         return cls(
             spec=prob.spec, method=outcome.method, status=Status(outcome.status), cost=float(rep.cost),
-            model=ModelInfo(_rel(biped.urdf_path), _rel(biped.params.path), tuple(biped.joint_names), float(biped.mass)),
+            model=ModelInfo(_rel(biped.urdf_path), _rel(biped.source), tuple(biped.joint_names), float(biped.mass)),
             trajectory=TrajectoryData(np.asarray(rep.t), tuple(rep.phase), rep.q, rep.v, rep.a, rep.tau, rep.wrench,
                                       rep.zmp),
             impact=ImpactData(*(np.asarray(rep.impact[k], dtype=float) for k in ("impulse", "v_minus", "v_plus"))),
@@ -219,7 +219,7 @@ class ResultFile:
         be refused, never mapped)."""
         if tuple(self.model.joint_names) != tuple(biped.joint_names):
             raise InputError(f"{self.path or 'result'}: 'model.joint_names' do not match the joints of the robot "
-                             f"{biped.params.path}")
+                             f"{biped.source}")
 
     def problem(self, biped=None, dyn=None):
         """The problem this result was solved for, on ``biped`` (default: the result's own robot)."""
@@ -238,7 +238,7 @@ class ResultFile:
             raise InputError(f"{self.path or 'result'} has no trajectory to start from (status {self.status.value})")
         if tuple(self.model.joint_names) != tuple(dyn.biped.joint_names):
             raise InputError(f"{self.path or 'result'}: 'model.joint_names' do not match the joints of the robot "
-                             f"{dyn.biped.params.path}")
+                             f"{dyn.biped.source}")
         traj = Trajectory(tr.durations(), hermite_sampler(tr.t, tr.q, tr.v, tr.a), np.unique(tr.t))
         values = impact_values(dyn, tr.q[-1], self.impact.v_minus)
         if not all(np.all(np.isfinite(v)) for v in values.values()):

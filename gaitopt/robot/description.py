@@ -290,9 +290,11 @@ def _leg(raw, side: str, model, xml_links, xml_joints, extra, urdf_name) -> Leg:
 def is_description(path: str | Path) -> bool:
     """Whether ``path`` is a biped description (a TOML file with a ``[biped]`` table), not a parameter
     file of the Hydroid's kind (``[robot]``): for ``--robot`` to tell them apart."""
+    from gaitopt.inputs import read_text
+
     try:
-        return isinstance(tomllib.loads(Path(path).read_text(encoding="utf-8")).get("biped"), dict)
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return isinstance(tomllib.loads(read_text(path, "robot file")).get("biped"), dict)
+    except (InputError, OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return False
 
 

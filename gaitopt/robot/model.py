@@ -63,10 +63,19 @@ class Limits:
 
 
 class Biped:
-    """A 7-body, 15-joint biped built from a parameter file and its generated URDF."""
+    """A biped's chain rooted at the stance toe and the facts a gait problem needs.
+
+    Two kinds of robot file: a Hydroid parameter file (7 bodies, 15 joints; its URDF generated beside
+    it: :func:`load_biped`), or a biped description of any flat-footed URDF robot
+    (:mod:`gaitopt.robot.description`, re-rooted by :mod:`gaitopt.robot.reroot`: :meth:`from_description`).
+    Either way: ``chain`` (fixed base, joints ``toe`` then the stance leg ankle to hip, then the swing leg
+    hip to ankle), ``floating`` (a free-flyer at the stance toe and the actuated joints), the joint
+    names, limits (rad, rad/s, N.m) and the relabeling E; the frames ``st_toe``, ``st_sole``,
+    ``st_sole_{fl,fr,bl,br}``, ``sw_*`` and ``trunk_center``. ``source`` is the robot file; ``params``
+    the Hydroid parameters (None for a description)."""
 
     def __init__(self, params: RobotParams, urdf_path: Path):
-        self.params = params
+        self.params, self.description = params, None
         self.urdf_path = Path(urdf_path)
         try:
             self.chain = pin.buildModelFromUrdf(str(self.urdf_path))
@@ -79,11 +88,55 @@ class Biped:
         self.floating = pin.buildReducedModel(full, [full.getJointId("toe")], pin.neutral(full))
         for m in (self.chain, self.floating):
             m.gravity.linear = np.array([0.0, 0.0, -params.gravity])
+        p = params
+        lo, hi = zip(*(joint_limits(p, n) for n in JOINT_NAMES))
+        kinds = ["toe"] + [n[3:] for n in JOINT_NAMES[1:]]
+        limits = Limits(np.array(lo), np.array(hi), np.array([p.joints[k].velocity.value for k in kinds]),
+                        np.array([p.joints[k].torque.value for k in kinds]))
+        na = len(JOINT_NAMES) - 1
+        E = np.zeros((na, na))  # see relabel_matrix
+        for k in range(na):
+            E[k, na - 1 - k] = AXIS_SIGN[p.joints[JOINT_NAMES[1 + k][3:]].axis]
+        seg = p.segments
+        self._set(p.name, p.path, JOINT_NAMES, limits, E, p.gravity, p.friction, p.foot_length, p.foot_width,
+                  p.pelvis["hip_spacing"].value, seg["shank_length"].value + seg["thigh_length"].value,
+                  p.foot["ankle_height"].value, seg["trunk_length"].value)
+
+    @classmethod
+    def from_description(cls, path) -> "Biped":
+        """The biped of a description file (any flat-footed URDF robot, re-rooted at the stance toe)."""
+        from gaitopt.robot.reroot import load_rerooted
+
+        rb = load_rerooted(path)
+        self = cls.__new__(cls)
+        self.params, self.description = None, rb.description
+        self.urdf_path = Path(rb.description.urdf)
+        self.chain, self.floating = rb.chain, rb.floating
+        d = self.chain.createData()
+        pin.forwardKinematics(self.chain, d, np.zeros(len(rb.joint_names)))
+        j_hip = 1 + len(rb.actuated_names) // 2  # the last stance joint: it carries the trunk
+        ankle, hip = d.oMi[2].translation, d.oMi[j_hip].translation
+        pin.updateFramePlacements(self.chain, d)
+        com = d.oMi[j_hip].act(self.chain.inertias[j_hip].lever)  # the trunk's centre of mass, q = 0
+        centre = d.oMf[self.chain.getFrameId("trunk_center")].translation
+        self._set(rb.description.name, Path(rb.description.path), tuple(rb.joint_names), rb.limits,
+                  np.asarray(rb.relabel_matrix), rb.gravity, rb.friction, rb.foot_length, rb.foot_width,
+                  rb.hip_spacing, float(np.linalg.norm(hip - ankle)), float(ankle[2]),
+                  max(2.0 * float(com[2] - centre[2]), 0.05))  # drawn: twice the trunk's CoM above the pelvis
+        return self
+
+    def _set(self, name, source, joint_names, limits, E, gravity, friction, foot_length, foot_width, hip_spacing,
+             leg_length, ankle_height, trunk_length) -> None:
+        self.name, self.source = str(name), Path(source)
+        self.joint_names, self.actuated_names = tuple(joint_names), tuple(joint_names[1:])
+        self.limits, self._relabel = limits, E
+        self.gravity, self.friction = float(gravity), float(friction)
+        self.foot_length, self.foot_width, self.hip_spacing = float(foot_length), float(foot_width), float(hip_spacing)
+        self.leg_length, self.ankle_height = float(leg_length), float(ankle_height)
+        #: hips to shoulders (m), or None (the figures draw the trunk up to its centre of mass)
+        self.trunk_length = None if trunk_length is None else float(trunk_length)
 
     # --- names and sizes ---------------------------------------------------------------------------
-    joint_names = JOINT_NAMES
-    actuated_names = JOINT_NAMES[1:]
-
     @property
     def dims(self) -> Dims:
         """The chain's sizes (:class:`Dims`)."""
@@ -94,58 +147,13 @@ class Biped:
         stance leg, "sw" the swing leg); InputError if the robot has no such joint."""
         name = f"{leg}_{role}"
         if name not in self.joint_names:
-            raise InputError(f"robot {self.params.name} has no joint {name!r}")
+            raise InputError(f"robot {self.name} has no joint {name!r}")
         return self.joint_names.index(name)
-
-    @property
-    def leg_length(self) -> float:
-        """Hip to ankle with the knee straight (m): shank + thigh."""
-        seg = self.params.segments
-        return float(seg["shank_length"].value + seg["thigh_length"].value)
-
-    @property
-    def ankle_height(self) -> float:
-        """Ankle joint above the sole (m)."""
-        return float(self.params.foot["ankle_height"].value)
 
     @cached_property
     def mass(self) -> float:
         """Total mass (kg), from the Pinocchio model."""
         return float(sum(I.mass for I in self.chain.inertias))
-
-    @property
-    def gravity(self) -> float:
-        return self.params.gravity
-
-    @property
-    def friction(self) -> float:
-        return self.params.friction
-
-    @property
-    def foot_length(self) -> float:
-        return self.params.foot_length
-
-    @property
-    def foot_width(self) -> float:
-        return self.params.foot_width
-
-    @property
-    def hip_spacing(self) -> float:
-        return self.params.pelvis["hip_spacing"].value
-
-    def axis(self, name: str) -> str:
-        """The axis letter (x, y, z) of a chain joint."""
-        kind = "toe" if name == "toe" else name[3:]
-        return self.params.joints[kind].axis
-
-    @cached_property
-    def limits(self) -> Limits:
-        p = self.params
-        lo, hi = zip(*(joint_limits(p, n) for n in JOINT_NAMES))
-        kinds = ["toe"] + [n[3:] for n in JOINT_NAMES[1:]]
-        return Limits(np.array(lo), np.array(hi),
-                      np.array([p.joints[k].velocity.value for k in kinds]),
-                      np.array([p.joints[k].torque.value for k in kinds]))
 
     def frame_id(self, name: str, model: pin.Model | None = None) -> int:
         model = self.chain if model is None else model
@@ -154,23 +162,20 @@ class Biped:
         return model.getFrameId(name)
 
     # --- relabeling (paper eqs. (15)-(17)) -------------------------------------------------------------
-    @cached_property
+    @property
     def relabel_matrix(self) -> np.ndarray:
-        """E (14 x 14): new motorised coordinates from the old ones after the legs swap roles.
+        """E (na x na): new motorised coordinates from the old ones after the legs swap roles.
 
-        Reversing the chain maps joint k to joint 15 - k (k = 1..14) and negates its angle; mirroring in
-        the sagittal plane negates the angle of x and z (roll, yaw) axes again. Hence
-        ``q'_k = s_k q_{15-k}`` with s = -1 for pitch (y) joints and +1 for roll and yaw joints.
-        E is an involution (E E = I). Proven geometrically in tests/test_robot_relabel.py.
+        For the Hydroid: reversing the chain maps joint k to joint nq - k (k = 1..na) and negates its angle;
+        mirroring in the sagittal plane negates the angle of x and z (roll, yaw) axes again. Hence
+        ``q'_k = s_k q_{nq-k}`` with s = -1 for pitch (y) joints and +1 for roll and yaw joints. E is an
+        involution (E E = I). Proven geometrically in tests/test_robot_relabel.py; for a description's
+        robot derived from its legs (:mod:`gaitopt.robot.mirror`) and proven in tests/test_robot_reroot.py.
         """
-        na = self.dims.na
-        E = np.zeros((na, na))
-        for k in range(na):
-            E[k, na - 1 - k] = AXIS_SIGN[self.axis(self.actuated_names[k])]
-        return E
+        return self._relabel
 
     def relabel(self, q: np.ndarray, v: np.ndarray | None = None):
-        """(q, v) of the chain (15,) at the end of a step -> the next step's start, with q0 = 0, v0 = 0.
+        """(q, v) of the chain (nq,) at the end of a step -> the next step's start, with q0 = 0, v0 = 0.
 
         ``v`` must be the post-impact chain velocity relative to the landing foot (which is at rest)."""
         E = self.relabel_matrix
@@ -181,13 +186,13 @@ class Biped:
 
     # --- pinocchio helpers -------------------------------------------------------------------------------
     def floating_q(self, q: np.ndarray) -> np.ndarray:
-        """Floating-base configuration (21,) of the chain configuration q (15,): base at the toe, rotated
+        """Floating-base configuration (nq + 6,) of the chain configuration q (nq,): base at the toe, rotated
         by q0 about y."""
         quat = pin.Quaternion(pin.utils.rotate("y", float(q[0])))
         return np.concatenate([[0.0, 0.0, 0.0], quat.coeffs(), q[1:]])
 
     def floating_v(self, v: np.ndarray) -> np.ndarray:
-        """Floating-base velocity (20,) of the chain velocity v (15,): base twist = rotation about the
+        """Floating-base velocity (nq + 5,) of the chain velocity v (nq,): base twist = rotation about the
         toe line at q0dot (local frame of the base, whose origin is on the toe line)."""
         return np.concatenate([[0.0, 0.0, 0.0, 0.0, float(v[0]), 0.0], v[1:]])
 
@@ -225,9 +230,14 @@ def check_urdf_current(params: RobotParams, urdf: Path) -> None:
 
 
 def load_biped(params_path: str | Path) -> Biped:
-    """Load a parameter file and its URDF, after proving the URDF is the file's generation.
+    """Load a robot file: a biped description (:meth:`Biped.from_description`), or a Hydroid parameter
+    file and its URDF, after proving the URDF is the file's generation.
 
-    Raises InputError for a bad parameter file, or a missing or stale URDF (see check_urdf_current)."""
+    Raises InputError for a bad file, or a missing or stale URDF (see check_urdf_current)."""
+    from gaitopt.robot.description import is_description
+
+    if is_description(params_path):
+        return Biped.from_description(params_path)
     params = load_params(params_path)
     urdf = urdf_path_for(params.path)
     check_urdf_current(params, urdf)

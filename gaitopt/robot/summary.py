@@ -1,8 +1,10 @@
 """``gaitopt model``: a plain-text summary of the robot model, fitting a ~110-column terminal.
 
-Prints the robot's global data, every massive body (mass, centre of mass, inertia, read back from the
-Pinocchio model built from the generated URDF), every chain joint in order with its limits, and the
-provenance (source) of every number of the parameter file.
+For a Hydroid parameter file: the robot's global data, every massive body (mass, centre of mass,
+inertia, read back from the Pinocchio model built from the generated URDF), every chain joint in order
+with its limits, and the provenance (source) of every number of the parameter file. For a biped
+description (any flat-footed URDF robot, e.g. problems/g1/g1.toml): the re-rooted chain with its
+provenance (:mod:`gaitopt.robot.reroot_summary`). :func:`print_summary` tells the two kinds apart.
 """
 
 from __future__ import annotations
@@ -108,9 +110,19 @@ def summary_lines(biped) -> list[str]:
 
 
 def print_summary(args) -> None:
-    """Print the summary of the robot described by ``args.robot`` (path to the parameter file).
+    """Print the summary of the robot file ``args.robot`` (a path): a biped description's re-rooted chain
+    (:func:`gaitopt.robot.reroot_summary.summary`), or a Hydroid parameter file's model
+    (:func:`summary_lines`).
 
-    Raises :class:`~gaitopt.errors.InputError` for a bad parameter file or a missing URDF."""
+    Raises :class:`~gaitopt.errors.InputError` (one line) for a bad robot file or a missing or stale URDF."""
+    from gaitopt.robot.description import is_description
+
+    if is_description(args.robot):
+        from gaitopt.robot.reroot import load_rerooted
+        from gaitopt.robot.reroot_summary import summary
+
+        print(summary(load_rerooted(args.robot)), end="")
+        return
     from gaitopt.robot.model import load_biped
 
     biped = load_biped(args.robot)

@@ -42,7 +42,7 @@ class Parcel:
 
 def portable(problem) -> bool:
     """The problem can be rebuilt from its spec and robot file in a worker (no user terms)."""
-    return not getattr(problem, "custom", False) and getattr(problem.biped, "params", None) is not None
+    return not getattr(problem, "custom", False) and getattr(problem.biped, "source", None) is not None
 
 
 def pack(outcome) -> Parcel | None:
@@ -116,7 +116,7 @@ class WorkerPool:
         if self._ex is None:
             self._ex = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=mp.get_context("spawn"),
                                               initializer=_worker_init, initargs=(os.getpid(),))
-        robot = str(problem.biped.params.path)
+        robot = str(problem.biped.source)
         parcel = pack(previous)
         futures = [self._ex.submit(_run_branch, robot, problem.spec, b, parcel, ctx.ipopt_options, ctx.verify_factor,
                                    ctx.compile) for b in branches]

@@ -111,8 +111,8 @@ def hermite_basis(x):
 
 
 def path_eval(q0, m0, q1, m1, s):
-    """q_r(s), dq_r/ds, d2q_r/ds2 (15, n) of the Hermite path from (q0, m0) at s = 0 to (q1, m1) at s = 1,
-    at path values s: CasADi row (1, n) with (15, 1) columns, or numpy (n,) with (15,) vectors."""
+    """q_r(s), dq_r/ds, d2q_r/ds2 (nq, n) of the Hermite path from (q0, m0) at s = 0 to (q1, m1) at s = 1,
+    at path values s: CasADi row (1, n) with (nq, 1) columns, or numpy (n,) with (nq,) vectors."""
     cols = [q0, m0, q1, m1]
     if any(isinstance(c, (ca.MX, ca.SX)) for c in cols + [s]):
         return tuple(sum(ca.mtimes(c, B[k]) for k, c in enumerate(cols)) for B in hermite_basis(s))

@@ -17,9 +17,9 @@ m g L_p, the passive toe torque per m g L_p, clearance per 0.01 m, landing pose 
 per 0.01 m, impact (V+ per 0.01 m/s or rad/s, impulse per 1 N.s or N.m.s), impulse validity per 1 N.s,
 rear takeoff per 0.01 m/s, periodicity per 0.01 (rad, rad/s), trunk roll per 0.01, toe angle in rad.
 
-Conventions (see :mod:`gaitopt.dynamics.symbolic`): chain coordinates q = (q0 toe, q1..q14), the ground
+Conventions (see :mod:`gaitopt.dynamics.symbolic`): chain coordinates q = (q0 toe, q1..q_na), the ground
 wrench on the stance foot ``(f_x, f_y, f_z, m_x, m_y, m_z)`` in world axes about the stance toe O_s
-(the world origin), ``V`` (20,) = base twist (local frame) + 14 joint rates, the impulse (6,) on the
+(the world origin), ``V`` (nq + 5,) = base twist (local frame) + the na joint rates, the impulse (6,) on the
 landing foot about its toe ``sw_toe`` in world axes.
 
 Example::
@@ -92,7 +92,7 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
     """Re-evaluate every named constraint of ``problem`` on ``trajectory`` (a
     :class:`~gaitopt.transcription.base.Trajectory`) with numpy and Pinocchio.
 
-    V_plus (20,), impulse (6,): the optimiser's post-impact floating-base velocity and impulse, compared
+    V_plus (nq + 5,), impulse (6,): the optimiser's post-impact floating-base velocity and impulse, compared
     with Pinocchio's impact map at the trajectory's end (constraint ``"impact"``; skipped if None). All
     other impact-related checks (impulse, rear_takeoff, periodicity, vertical momentum) use the
     recomputed values. factor: fine-grid refinement of the mesh (see :func:`fine_grid`). tolerance:
@@ -191,7 +191,7 @@ def _drift_violations(ctx, trajectory) -> dict[str, Violation]:
 
 
 def _event_violations(ctx, imp, Vs, Is, notes) -> dict[str, Violation]:
-    """Every event term at the recomputed impact; ``Vs``, ``Is``: the optimiser's V+ (20,) and impulse
+    """Every event term at the recomputed impact; ``Vs``, ``Is``: the optimiser's V+ (nq + 5,) and impulse
     (6,) as flat arrays, or None."""
     out = {}
     for term in ctx.problem.events:

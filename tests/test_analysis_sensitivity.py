@@ -25,7 +25,10 @@ def make(biped):
 @pytest.fixture(scope="module")
 def solved():
     biped = load_biped(BASE)
-    out = solve_gait(make(biped), Schedule(nodes=NODES))
+    cold = solve_gait(make(biped), Schedule(nodes=NODES, starts=1))
+    # the cold stage solves the elastic problem (the rear takeoff relaxed, gaitopt.solve.stage); the
+    # envelope is of the problem itself, so the base is its warm re-solve, like the perturbed ones below
+    out = solve_gait(make(biped), Schedule(nodes=NODES), guess=cold)
     assert out.status.value == "optimal"
     return biped, out, base_point(out, make, biped)
 
@@ -72,7 +75,7 @@ def test_same_robot_gives_the_same_lagrangian(solved):
     from gaitopt.transcription.nlp import transcribe
 
     biped, _, pt = solved
-    tp = transcribe(make(biped), HermiteSimpson(NODES))
+    tp = transcribe(make(biped), HermiteSimpson(NODES), elastic=False)
     assert lagrangian(tp, pt.x, pt.lam_g, pt.lam_x) == pytest.approx(pt.lagrangian, rel=1e-12)
 
 

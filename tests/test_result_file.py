@@ -374,18 +374,20 @@ def test_robot_path_inside_problems_that_does_not_exist_is_refused(v2):
         assert "'model.params'" in msg and ("not found" in msg or "not inside" in msg) and len(msg) < 600
 
 
-@pytest.mark.parametrize("key,value", [("urdf", "/etc/passwd"), ("urdf", "../../../../etc/passwd"),
-                                       ("urdf", "problems/../../../../etc/passwd"),
-                                       ("params", "/etc/passwd"), ("params", "../../../../etc/passwd")])
-def test_plot_loader_refuses_a_path_outside_problems(key, value, texts, tmp_path):
+@pytest.mark.parametrize("value", ["/etc/passwd", "../../../../etc/passwd", "problems/../../../../etc/passwd"])
+def test_plot_loader_refuses_a_robot_file_outside_problems(value, texts, tmp_path):
+    """The robot is rebuilt from ``model.params`` (inside problems/ only); ``model.urdf`` is provenance
+    and never opened (tests/test_plot_robots.py), so a result pointing it elsewhere still loads."""
     from gaitopt.plot.result import load_result
 
     doc = json.loads(texts[(2, "A")])
     assert load_result(write(tmp_path, doc, name="good.json")).urdf == doc["model"]["urdf"]
-    doc["model"][key] = value
+    doc["model"]["urdf"] = value
+    assert load_result(write(tmp_path, doc, name="urdf.json")).urdf == value
+    doc["model"]["params"] = value
     with pytest.raises(InputError) as e:
         load_result(write(tmp_path, doc))
-    assert f"'model.{key}'" in one_line(str(e.value))
+    assert "'model.params'" in one_line(str(e.value))
 
 
 # --- the probes of issue 18, section 1 ----------------------------------------------------------------
@@ -568,7 +570,7 @@ def test_not_a_result_document_is_refused(content, tmp_path):
 # --- the CLI: exit status 2, one line on stderr -------------------------------------------------------
 
 CLI_PROBES = {
-    "urdf-etc-passwd": lambda d: d["model"].update(urdf="/etc/passwd"),
+    "params-etc-passwd": lambda d: d["model"].update(params="/etc/passwd"),
     "gait-Z": lambda d: d.update(gait="Z"),
     "speed-negative": lambda d: d.update(speed=-3),
     "q-strings": lambda d: d["trajectory"].update(q=[[str(x) for x in row] for row in _q(d)]),

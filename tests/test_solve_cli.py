@@ -70,7 +70,7 @@ def test_solve_with_compiled_derivatives(compiled_cache, tmp_path, monkeypatch, 
 
     monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
     out = tmp_path / "a.json"
-    assert main(["solve", "--gait", "A", "--speed", "1.0", "--nodes", "6", "--compile", "--out", str(out)]) == 0
+    assert main(["solve", "--gait", "A", "--speed", "1.0", "--nodes", "6", "--starts", "1", "--compile", "--out", str(out)]) == 0
     result = json.loads(out.read_text())
     assert result["status"] == "optimal" and result["max_violation"] <= 1e-6
     assert all(st["compiled"] for st in result["solver"]["stages"])

@@ -15,6 +15,10 @@ import pytest
 
 from gaitopt.problem.gait import GAITS
 
+#: the sweep takes about 3 minutes on 2 cores: outside the default run (pyproject's addopts), run by
+#: .ci/run as its second step (``python -m pytest -q -m slow``)
+pytestmark = pytest.mark.slow
+
 if "B" not in GAITS:
     pytest.skip("gait B is not implemented yet (issue 6): Fig. 9 compares A with B", allow_module_level=True)
 

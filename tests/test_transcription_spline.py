@@ -2,7 +2,7 @@
 the zero-dynamics time law (gaitopt/transcription/toe_path.py).
 
 One coarse solve of gait B (5 grid intervals, the pipeline's spline path: gait A's spline optimum,
-then gait B's time-law spline from it, ~30 s) is shared by the tests that need an optimum.
+then gait B's time-law spline from it by one toe rise (starts=1), ~30 s) is shared by the tests that need an optimum.
 """
 
 import casadi as ca
@@ -24,7 +24,7 @@ NODES = 5
 def outcome():
     from gaitopt.solve.pipeline import Schedule, solve_gait
 
-    return solve_gait(gait_b(1.0), Schedule(method="spline", nodes=NODES))
+    return solve_gait(gait_b(1.0), Schedule(method="spline", nodes=NODES, starts=1))
 
 
 def _numeric(values):

@@ -122,7 +122,7 @@ def base_point(outcome, make_problem: Callable, biped) -> BasePoint:
     """Transcribe ``make_problem(biped)`` like ``outcome``'s final stage and recover lam_x at its x."""
     st = outcome.final
     x, lam_g = np.asarray(st.result.x, float), np.asarray(st.result.lam_g, float)
-    tp = transcribe(make_problem(biped), _method(outcome))
+    tp = transcribe(make_problem(biped), _method(outcome), elastic=outcome.final.elastic)
     if tp.layout.size != x.size or tp.lbg.size != lam_g.size:
         raise ValueError("the re-transcribed problem does not have the outcome's layout")
     f, g, lbg, ubg, lbx, ubx = _pieces(tp)
@@ -146,7 +146,7 @@ def envelope_derivative(point: BasePoint, outcome, make_problem: Callable, base_
         Ls = []
         for sign in (1.0, -1.0):
             biped = variant_biped(base_params, parameter.changes(p + sign * h), d, tag="plus" if sign > 0 else "minus")
-            tp = transcribe(make_problem(biped), _method(outcome))
+            tp = transcribe(make_problem(biped), _method(outcome), elastic=outcome.final.elastic)
             Ls.append(lagrangian(tp, point.x, point.lam_g, point.lam_x))
     return p, (Ls[0] - Ls[1]) / (2.0 * h)
 

@@ -66,6 +66,8 @@ class Stage:
     warm_options: bool = False
     #: the elastic terms' weight scale of this solve (raised when a slack stayed positive)
     elastic_scale: float = 1.0
+    #: whether the NLP had the elastic terms (their slacks are variables of x)
+    elastic: bool = False
 
     @property
     def warm(self) -> bool:
@@ -84,7 +86,7 @@ class Stage:
                 "reused_nlp": self.reused, "timing_s": dict(r.timing), "status": r.status, "success": r.success,
                 "iterations": r.iterations, "wall_time_s": r.wall_time, "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation, "elastic_slack": r.elastic_slack,
-                "elastic_scale": self.elastic_scale}
+                "elastic_scale": self.elastic_scale, "elastic": self.elastic}
 
 
 @dataclass

@@ -110,7 +110,7 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
     res = solve(tp, live=live)
     interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
     stages.append(Stage(label, method.exact_spec(problem), start, res, 0.0 if reused else tp.build_time, reused,
-                        ctx.compile, warm))
+                        ctx.compile, warm, elastic=elastic))
     ctx.notify(stages[-1])
     for _ in range(ELASTIC_RAISES):  # an elastic row still violated: a local minimum of the penalty, not an optimum
         if not (res.success and res.elastic_slack > ELASTIC_SLACK_TOL):
@@ -119,7 +119,7 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
         res = solve(tp, res.x, live=live)
         interrupt.check()
         stages.append(Stage(label, stages[-1].method, StartKind.PREVIOUS, res, 0.0, True, ctx.compile, True,
-                            elastic_scale=tp.elastic_scale))
+                            elastic_scale=tp.elastic_scale, elastic=elastic))
         ctx.notify(stages[-1])
     tp.elastic_scale = 1.0
     traj = method.trajectory(problem, res.values)

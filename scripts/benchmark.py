@@ -1,7 +1,7 @@
 """How long a solve takes and where the time goes, side by side in one run.
 
     python scripts/benchmark.py [--gaits A,B,B-impactless] [--robots default,anthropometric] [--speed 1.0]
-        [--nodes 20] [--workers 2] [--compile] [--paper] [--cli] [--sweep SPEEDS] [--json PATH]
+        [--nodes 20] [--workers 2] [--starts 2] [--compile] [--paper] [--cli] [--sweep SPEEDS] [--json PATH]
 
 For each robot and gait: the default pipeline (``gaitopt solve``'s, from the first guess), one row per
 NLP stage (gaitopt/analysis/benchmark.py: iterations, ms per iteration and its parts) and one for the
@@ -47,6 +47,7 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=1.0)
     ap.add_argument("--nodes", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2, help="processes for the parallel starts (default 2)")
+    ap.add_argument("--starts", type=int, default=2, help="cold starts of the flat-foot stage (1 or 2; default 2)")
     ap.add_argument("--compile", action="store_true", help="also solve with compiled per-point derivatives")
     ap.add_argument("--paper", action="store_true", help="the paper's way (SLSQP) on gait A beside")
     ap.add_argument("--paper-max-iter", type=int, default=2000)
@@ -86,7 +87,7 @@ def run(a) -> int:
                 ctx = SolveContext(workers=a.workers, compile=compiled)
                 t0 = time.perf_counter()
                 try:
-                    out = solve_gait(problem, Schedule(nodes=a.nodes), context=ctx)
+                    out = solve_gait(problem, Schedule(nodes=a.nodes, starts=a.starts), context=ctx)
                 finally:
                     ctx.close()
                 wall = time.perf_counter() - t0

@@ -1,7 +1,7 @@
 """Your own schedule: gait B by continuation in the final toe angle's bound, composed of the library's
 pipeline steps, then verified like any solve.
 
-    python scripts/example_pipeline.py [--nodes 8] [--speed 1.0] [--toe 15]
+    python scripts/example_pipeline.py [--nodes 8] [--speed 1.0] [--starts 2] [--toe 15]
 
 The default pipeline lands gait B in the short toe rotation's minimum (about 5 deg); this schedule
 starts it from gait A and then raises the lower bound of the final toe angle step by step, each
@@ -12,6 +12,7 @@ value (gaitopt.solve.steps), so the schedule is data: print it, compare it, run 
 import argparse
 import sys
 
+from gaitopt.errors import InputError
 from gaitopt.problem import gait_b
 from gaitopt.problem.gait import flat_foot_sibling
 from gaitopt.solve.outcome import StartKind
@@ -24,13 +25,21 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--nodes", type=int, default=8)
     ap.add_argument("--speed", type=float, default=1.0)
+    ap.add_argument("--starts", type=int, default=2, help="cold starts of gait A (1 or 2)")
     ap.add_argument("--toe", type=float, default=15.0, help="the last lower bound of the final toe angle, deg")
     a = ap.parse_args(argv)
+    try:
+        return run(a)
+    except InputError as e:
+        print(f"example_pipeline: error: {e}", file=sys.stderr)
+        return 2
 
+
+def run(a) -> int:
     dt = MethodSpec("dt", a.nodes)
     start = gait_b(a.speed)
     # 1. gait B from gait A's default optimum, retimed with the heel rising (the library's own route)
-    first = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(start), Schedule(nodes=a.nodes, refine=0)),
+    first = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(start), Schedule(nodes=a.nodes, starts=a.starts, refine=0)),
                      toe_gait_from_flat, Solve(dt, StartKind.OTHER_GAIT))
     out = solve_gait(start, first)
     print(f"toe >= 5 deg: {out.status.value}, J {out.cost:.1f}, toe angle {out.report.toe_angle_deg:.1f} deg")

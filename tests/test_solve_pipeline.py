@@ -10,7 +10,7 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_RISES, Schedule, as_is, coarse_nodes,
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
                                     default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
 from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Solve
@@ -46,14 +46,18 @@ def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_
     assert p.pipeline == default_pipeline(a, Schedule(nodes=10, refine=0))  # gait A on the coarse mesh
     assert isinstance(p.then, MultiStart)
     for branch, rise in zip(p.then.branches, TOE_RISES):
-        retime, stages = branch.steps
+        retime, refined = branch.steps
         assert retime == Retime(rise)
-        assert [(st.method.nodes, st.start) for st in stages.steps] == [(10, StartKind.OTHER_GAIT), (20, StartKind.PREVIOUS)]
+        # the coarse mesh, then local refinements where the verification fails (not the uniform N = 20)
+        assert isinstance(refined, RefineOnFailure) and (refined.times, refined.strategy) == (TOE_REFINES, "local")
+        assert [(st.method.nodes, st.start) for st in refined.step.steps] == [(10, StartKind.OTHER_GAIT)]
     assert TOE_RISES[1].angle > 0.5 > TOE_RISES[0].angle  # the paper's long rotation (30 deg) beside the short one
     q = default_pipeline(free, Schedule(nodes=20, refine=0))
     assert isinstance(q, FromGait) and q.related is with_impact and q.transform is same_motion
     assert q.pipeline == default_pipeline(with_impact(free), Schedule(nodes=10, refine=0))
-    assert [s.method.nodes for s in q.then.steps] == [10, 20]
+    assert isinstance(q.then, RefineOnFailure) and [s.method.nodes for s in q.then.step.steps] == [10]
+    flat_free = gait_a(1.0, impactless=True, biped=a.biped, dyn=a.dyn)
+    assert [s.method.nodes for s in default_pipeline(flat_free, Schedule(nodes=20, refine=0)).then.steps] == [10, 20]
 
 
 def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):
@@ -64,7 +68,7 @@ def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):
     retime = default_pipeline(b, Schedule(refine=0), flat)
     assert isinstance(retime, MultiStart)
     assert [br.steps[0] for br in retime.branches] == [Retime(r) for r in TOE_RISES]
-    assert retime.branches[0].steps[1].steps[0].start is StartKind.OTHER_GAIT
+    assert retime.branches[0].steps[1].step.steps[0].start is StartKind.OTHER_GAIT
     assert default_pipeline(a, Schedule(refine=0), flat) == Solve(MethodSpec("dt", 20), StartKind.GUESS)
 
 

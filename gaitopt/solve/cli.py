@@ -9,6 +9,7 @@ SIGTERM (nothing written).
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 from gaitopt.problem.spec import MAX_SPEED as _MAX_SPEED
@@ -196,8 +197,10 @@ def run(args: argparse.Namespace) -> int:
     problem = spec.problem(load_biped(args.robot if args.robot else default_params_path()))
     guess = load_guess(args.guess, problem) if args.guess is not None else None
     printer = ProgressPrinter(quiet=args.quiet)
+    # the schedule's independent starts in parallel, one process each, on as many cores as there are
     ctx = SolveContext(ipopt_options={"ipopt.print_level": 5} if args.verbose else {}, compile=args.compile,
-                       progress=printer.stage_done, live=None if args.verbose else printer.live)
+                       progress=printer.stage_done, live=None if args.verbose else printer.live,
+                       workers=max(1, min(schedule.starts, os.cpu_count() or 1)))
     outcome = solve_gait(problem, schedule, guess=guess, context=ctx)
     result = ResultFile.from_outcome(outcome)
     print(summary(result))

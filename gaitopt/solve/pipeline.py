@@ -135,14 +135,28 @@ def coarse_nodes(nodes: int) -> int:
 FINE_MAX_ITER = 600
 
 
-def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False) -> Sequence:
+#: a toe gait's coarse optimum is finished by at most this many local refinements (the intervals where
+#: the verification fails split, :class:`~gaitopt.solve.steps.RefineOnFailure`), not by the uniform fine
+#: mesh: gait B at 1 m/s on the calibrated robot, after the coarse (flat 10, toe 10) stage that failed on
+#: the passive toe between the points: two local refinements (toe 12, then 14 intervals) verified in
+#: 114 s (J 1819.0); (flat 20, toe 20) stopped at its 600-iteration cap after 327 s, not converged;
+#: (flat 20, toe 10) and two refinements verified in 401 s (J 1785.0); (flat 20, toe 6) and two did not
+#: verify in 104 s (README "Speed")
+TOE_REFINES = 3
+
+
+def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False,
+                      toe: bool = False):
     """dt at the coarse mesh from the previous optimum, then at the schedule's mesh if finer (mesh
     continuation: a large change of the motion is made where the NLP is small); ``cap``: the fine stage
-    at most FINE_MAX_ITER iterations."""
+    at most FINE_MAX_ITER iterations. ``toe`` (a gait with a toe phase): the coarse optimum refined
+    locally where it fails its verification (:data:`TOE_REFINES`) in place of the fine mesh."""
     if schedule.method == "spline":
         return Sequence((Solve(schedule.final(), start),))
     coarse = coarse_nodes(schedule.nodes) if coarse is None else min(coarse, schedule.nodes)
     steps = [Solve(schedule.dt(coarse), start)]
+    if toe:
+        return RefineOnFailure(Sequence(tuple(steps)), TOE_REFINES, "local")
     if coarse < schedule.nodes:
         steps.append(Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
     return Sequence(tuple(steps))
@@ -181,9 +195,10 @@ def _flat_foot_pipeline(schedule: Schedule):
 
 def _toe_branches(schedule: Schedule, start: StartKind):
     """Gait B from a flat-foot optimum: one branch per start of :data:`TOE_RISES` (retimed with the heel
-    rising, then coarse and fine), the better verified optimum kept."""
+    rising, then dt on the coarse mesh, refined locally where it fails its verification), the better
+    verified optimum kept."""
     rises = TOE_RISES[:schedule.starts]
-    branches = tuple(Sequence((Retime(r), _coarse_then_fine(schedule, start, cap=len(rises) > 1))) for r in rises)
+    branches = tuple(Sequence((Retime(r), _coarse_then_fine(schedule, start, toe=True))) for r in rises)
     return branches[0] if len(branches) == 1 else MultiStart(branches)
 
 
@@ -193,11 +208,12 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
     * with a ``guess`` of the same phases: dt (or the spline) from it;
     * with a flat-foot ``guess`` for a toe gait (a saved gait A for gait B): :func:`_toe_branches`;
     * an impactless gait: the same gait with an impact first (its own default pipeline on the coarse mesh,
-      :func:`coarse_nodes`), then the impactless gait from its optimum, coarse then fine: at 1 m/s,
+      :func:`coarse_nodes`), then the impactless gait from its optimum on the coarse mesh, then the fine
+      one (a flat-foot gait) or local refinements (a toe gait, :data:`TOE_REFINES`): at 1 m/s,
       impactless gait B at N = 10 from gait B's N = 10 optimum converged in 128 iterations; at N = 20
       directly it had not converged after 5 minutes;
     * a toe gait (B): gait A's default pipeline on the coarse mesh first, then B from it by the short and
-      the long toe rotation (:func:`_toe_branches`), each coarse then fine;
+      the long toe rotation (:func:`_toe_branches`), each on the coarse mesh, refined locally;
     * a flat-foot gait (A): :func:`_flat_foot_pipeline` (cold starts on a coarse mesh, then the mesh).
 
     Every schedule ends with ``schedule.refine`` refinements if the final optimum fails its
@@ -214,7 +230,7 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
     elif problem.impactless:
         sub = replace(schedule, nodes=coarse, refine=0)
         body = FromGait(with_impact, default_pipeline(with_impact(problem), sub), same_motion,
-                        _coarse_then_fine(schedule, StartKind.OTHER_GAIT))
+                        _coarse_then_fine(schedule, StartKind.OTHER_GAIT, toe=problem.has_toe_phase))
     elif problem.has_toe_phase:
         sub = replace(schedule, nodes=coarse, refine=0)  # gait A on the coarse mesh is enough to start from
         body = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), sub), as_is,
@@ -238,4 +254,4 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
 
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
-           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER"]
+           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES"]

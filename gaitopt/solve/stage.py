@@ -23,9 +23,17 @@ if TYPE_CHECKING:
     from gaitopt.solve.reuse import NLPCache
     from gaitopt.transcription.methods import MethodSpec
 
-#: Ipopt's barrier settings for a stage started from an optimum (a warm start): a small initial barrier
-#: parameter and bound push, so that the first iterations do not move the start away from its bounds
-WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
+#: Ipopt's settings for a stage started from an optimum (a warm start): a small initial barrier parameter
+#: and bound push, so that the first iterations do not move the start away from its bounds, and the dual
+#: step chosen to minimise the dual infeasibility (the multipliers of a warm stage start from Ipopt's own
+#: initialisation, not from the previous optimum; with the dual step tied to the primal one they lagged).
+#: Measured on the fine stage (N = 20 from the N = 10 optimum) of gait A: 8 problems (the calibrated robot
+#: at 0.6, 1.0 and 1.4 m/s, the anthropometric one at 1.0, each from the two cold starts): 1017 iterations
+#: in all and one failure (600-iteration cap, from a coarse optimum the other start reached in 114) with
+#: the dual step tied, 418 iterations and none with "min-dual-infeas", the same optima (README "Speed").
+#: Not in the cold stages: over the same 8 cold solves it gave 1635 iterations against 1654.
+WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6,
+                      "ipopt.alpha_for_y": "min-dual-infeas"}
 #: Ipopt's barrier settings for a stage started from the first guess: mu_init 0.01 instead of Ipopt's 0.1.
 #: Measured on cold gait A solves at N = 8 (5 speeds and robots, README "Speed"): with the elastic rear
 #: takeoff, 685 iterations in all against 1063 with Ipopt's default

@@ -1,0 +1,41 @@
+"""The scripts a user runs first, end to end on a tiny mesh (N = 6, the anthropometric robot of
+tests/conftest.py): scripts/example_pipeline.py composes its own schedule of the library's steps and
+runs it; scripts/benchmark.py --compile solves with and without compiled derivatives and writes its
+JSON. Seconds each, not a measurement (the speed numbers come from full runs, README "Speed")."""
+
+import json
+
+import pytest
+
+
+def test_example_pipeline_runs_its_continuation(script, capsys):
+    status = script("example_pipeline").main(["--nodes", "6", "--starts", "1", "--toe", "10"])
+    out = capsys.readouterr().out
+    lines = out.strip().splitlines()
+    assert lines[0].startswith("toe >= 5 deg:"), out
+    # one continuation step (toe >= 10 deg) and the summary line; exit 0 exactly when the kept one verified
+    assert any(line.startswith("toe >= 10 deg:") for line in lines), out
+    assert lines[-1].startswith("kept:"), out
+    assert status == (0 if "status optimal" in lines[-1] else 1)
+
+
+def test_benchmark_compile_runs_on_a_tiny_mesh(script, compiled_cache, tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
+    path = tmp_path / "bench.json"
+    status = script("benchmark").main(["--gaits", "A", "--robots", "anthropometric", "--nodes", "6", "--starts", "1",
+                                       "--workers", "1", "--compile", "--json", str(path)])
+    assert status == 0, capsys.readouterr().err
+    doc = json.loads(path.read_text())
+    assert [s["compiled"] for s in doc["solves"]] == [False, True]
+    assert all(s["iterations"] > 0 and s["stages"] >= 1 for s in doc["solves"])
+    # the compiled derivatives are the same functions: the same optimum
+    a, b = (s["cost"] for s in doc["solves"])
+    assert b == pytest.approx(a, rel=1e-6)
+    assert doc["git_commit"] and doc["gaitopt_version"]
+
+
+def test_benchmark_refuses_bad_input_with_exit_2(script, capsys):
+    assert script("benchmark").main(["--gaits", "Z"]) == 2
+    assert script("benchmark").main(["--starts", "3", "--gaits", "A", "--robots", "anthropometric"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith("benchmark: error:") for line in err)

@@ -1,6 +1,6 @@
 """The result file (gaitopt/result/): what these tests prove, without a solve.
 
-* Round trip: a committed version-1 result (no ``schema_version``, an ``options`` dict) reads, writes back
+* Round trip: a version-1 result (tests/data/legacy_v1: no ``schema_version``, an ``options`` dict) reads, writes back
   as a version-2 file of standard JSON (no NaN/Infinity tokens), and that reads back to equal fields --
   arrays bit for bit, spec, method, status, durations, everything; a second save is byte-identical.
 * ``problem()`` rebuilds the problem the result was solved for (gait, speed, every spec option) on the
@@ -32,11 +32,13 @@ from gaitopt.result import schema
 from gaitopt.solve.outcome import Status
 
 ROOT = repo_root()
-#: the committed version-1 results (gait_A/B_1.00 on the calibrated Hydroid, one on the anthropometric one)
+#: version-1 results as an earlier gaitopt wrote them (the committed gait_A/B_1.00 on the calibrated Hydroid
+#: at 7cacf43 and 83870ed, gait A on the anthropometric one at 7cacf43; copied from git, never edited)
+LEGACY_DIR = ROOT / "tests" / "data" / "legacy_v1"
 LEGACY = {
-    "A": ROOT / "results" / "gait_A_1.00.json",
-    "B": ROOT / "results" / "gait_B_1.00.json",
-    "A-anthro": ROOT / "results" / "hydroid-anthropometric" / "gait_A_1.00.json",
+    "A": LEGACY_DIR / "gait_A_1.00.json",
+    "B": LEGACY_DIR / "gait_B_1.00.json",
+    "A-anthro": LEGACY_DIR / "hydroid-anthropometric_gait_A_1.00.json",
 }
 CALIBRATED = problems_dir() / "hydroid" / "hydroid.toml"
 ANTHROPOMETRIC = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"

@@ -1,13 +1,14 @@
-"""Regression guard: every committed result re-solved on a coarse mesh (N = 10, dt warm-started from the result
-itself) has the status and costs what results/regression.csv recorded, within 0.5 % (gaitopt.sweep.regression; regenerate the
-table with `python -m gaitopt.sweep.regression` when a result or the pipeline changes on purpose)."""
+"""Regression guard: every committed result re-solved on its own mesh (dt warm-started from the result itself)
+is a verified optimum and costs what results/regression.csv recorded, within 0.5 % (gaitopt.sweep.regression;
+regenerate the table with `python -m gaitopt.sweep.regression` when a result or the pipeline changes on
+purpose); its stored samples pass this commit's verification."""
 
 import functools
 
 import pytest
 
 from gaitopt.result import ResultFile
-from gaitopt.sweep.regression import NODES, TOLERANCE, committed_results, read_table, resolve
+from gaitopt.sweep.regression import TOLERANCE, committed_results, read_table, resolve
 
 RESULTS = committed_results()
 
@@ -23,7 +24,10 @@ def test_every_committed_result_has_a_recorded_cost():
     files = {f"results/{p.name}" for p in RESULTS}
     assert files <= set(table), (f"no recorded coarse-mesh cost for {sorted(files - set(table))}: "
                                  "run python -m gaitopt.sweep.regression")
-    assert all(int(table[f]["nodes"]) == NODES for f in files)
+    for f in files:
+        assert table[f]["mesh"] == ResultFile.load(RESULTS[0].parent / f.removeprefix("results/")).method.describe()
+        # a committed result is a verified optimum, and so is its re-solve (never a recorded failure)
+        assert table[f]["status"] == "optimal", f"{f}: recorded {table[f]['status']}"
 
 
 @pytest.mark.parametrize("path", RESULTS, ids=[p.name for p in RESULTS])
@@ -41,7 +45,7 @@ CALIBRATED_A = next((p for p in RESULTS if p.name == "gait_A_1.00.json"), None)
 
 
 def calibrated_gait_a() -> dict:
-    """The coarse re-solve of the committed gait A at 1 m/s, which must be the calibrated robot's."""
+    """The re-solve of the committed gait A at 1 m/s, which must be the calibrated robot's."""
     if CALIBRATED_A is None:
         pytest.skip("no committed results/gait_A_1.00.json")
     rf = ResultFile.load(CALIBRATED_A)
@@ -51,8 +55,8 @@ def calibrated_gait_a() -> dict:
 
 
 def test_calibrated_gait_a_walks_the_paper_step():
-    """Issue 7: gait A at 1 m/s on the calibrated robot (N = 10, from the committed N = 20 optimum): T_f and the step length within 15 % of
-    the paper's 0.39 s and 0.39 m."""
+    """Issue 7: gait A at 1 m/s on the calibrated robot (re-solved on its N = 20 mesh from the committed
+    optimum): T_f and the step length within 15 % of the paper's 0.39 s and 0.39 m."""
     from gaitopt.analysis.targets import PAPER_A
 
     row = calibrated_gait_a()
@@ -62,7 +66,7 @@ def test_calibrated_gait_a_walks_the_paper_step():
 
 
 @pytest.mark.xfail(strict=True, reason="issue 7, not met: the calibrated robot's gait A lands with a vertical "
-                                       "impulse share of 5.1 % (N = 10; 5.0 % at N = 20), the paper's about 0; the knee stop "
+                                       "impulse share of 5.0 % (N = 20; 5.1 % at N = 10), the paper's about 0; the knee stop "
                                        "lowered it from 18-24 % (README, Fidelity)")
 def test_calibrated_gait_a_lands_softly():
     """Issue 7: the vertical impulse share I_z / (m g T) <= 2 % (the paper's mean vertical force equals

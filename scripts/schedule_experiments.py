@@ -1,0 +1,114 @@
+"""The two measurements behind the default schedule (README "The default schedule"), side by side in one run.
+
+    python scripts/schedule_experiments.py warm-options [--workers 2]
+    python scripts/schedule_experiments.py toe-finish [--speed 1.0] [--workers 2]
+
+``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
+Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
+with and without it too), on the calibrated robot at 0.6, 1.0, 1.4 m/s and the anthropometric one at
+1.0 m/s. ``toe-finish``: gait B's coarse optimum (flat 10, toe 10, from gait A) finished four ways: the
+uniform (20, 20) mesh, (20, 10) or (20, 6) then local refinements, or local refinements of the coarse
+mesh. Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
+(gaitopt.solve.steps); jobs run in ``--workers`` processes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from gaitopt.provenance import problems_dir
+
+ROBOTS = {"calibrated": problems_dir() / "hydroid" / "hydroid.toml",
+          "anthropometric": problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"}
+TIED = (("ipopt.alpha_for_y", "primal"),)
+MIN_DUAL = (("ipopt.alpha_for_y", "min-dual-infeas"),)
+CAP = (("ipopt.max_iter", 600),)
+
+
+def _row(tag, outcome, t0) -> dict:
+    r = outcome.final.result
+    return {"run": tag, "status": r.status, "iterations": r.iterations, "wall_s": round(time.perf_counter() - t0, 1),
+            "cost": round(outcome.cost, 2) if outcome.cost == outcome.cost else None,
+            "verified": outcome.status.value}
+
+
+def warm_case(job) -> dict:
+    """Cold dt at N = 10 (Ipopt's default dual step, and min-dual-infeas), then N = 20 from it both ways."""
+    from gaitopt.problem import gait_a
+    from gaitopt.robot.model import load_biped
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.solve.steps import Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    robot, speed, mu = job
+    problem = gait_a(speed, biped=load_biped(ROBOTS[robot]))
+    rows = []
+    for cold_name, cold_opts in (("cold", ()), ("cold min-dual", MIN_DUAL)):
+        t0 = time.perf_counter()
+        coarse = solve_gait(problem, Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS,
+                                           ipopt=(("ipopt.mu_init", mu),) + cold_opts))
+        rows.append(_row(cold_name, coarse, t0))
+        if not coarse.final.result.success:
+            continue
+        for fine_name, fine_opts in ((("tied", TIED), ("min-dual", MIN_DUAL)) if not cold_opts else (("min-dual", MIN_DUAL),)):
+            t0 = time.perf_counter()
+            fine = solve_gait(problem, Solve(MethodSpec("dt", 20), ipopt=fine_opts + CAP), guess=coarse)
+            rows.append(_row(f"{cold_name} > fine {fine_name}", fine, t0))
+    return {"case": f"A {robot} {speed} m/s, mu_init {mu:g}", "rows": rows}
+
+
+TOE_FINISHES = ("uniform (20, 20)", "(20, 10) + 2 local", "(20, 6) + 2 local", "coarse + 3 local")
+
+
+def toe_case(job) -> dict:
+    """Gait B's coarse optimum from the default pipeline (one start), then one finish of TOE_FINISHES."""
+    from gaitopt.problem import gait_b
+    from gaitopt.solve.pipeline import Schedule, solve_gait
+    from gaitopt.solve.steps import RefineOnFailure, Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    speed, finish = job
+    problem = gait_b(speed)
+    coarse = solve_gait(problem, Schedule(nodes=10, starts=1, refine=0))
+    step = {"uniform (20, 20)": Solve(MethodSpec("dt", 20), ipopt=CAP),
+            "(20, 10) + 2 local": RefineOnFailure(Solve(MethodSpec("dt", {"flat": 20, "toe": 10}), ipopt=CAP), 2, "local"),
+            "(20, 6) + 2 local": RefineOnFailure(Solve(MethodSpec("dt", {"flat": 20, "toe": 6}), ipopt=CAP), 2, "local"),
+            "coarse + 3 local": RefineOnFailure(Solve(MethodSpec("dt", 10)), 3, "local")}[finish]
+    t0 = time.perf_counter()
+    out = solve_gait(problem, step, guess=coarse)
+    stages = [f"{s.method.describe()}: {s.result.iterations} it {s.result.wall_time:.0f} s"
+              for s in out.stages[len(coarse.stages):]]
+    return {"case": f"B {speed} m/s, coarse {coarse.status.value} J {coarse.cost:.1f}, finish {finish}",
+            "rows": [dict(_row(finish, out, t0), stages=stages)]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("experiment", choices=("warm-options", "toe-finish"))
+    ap.add_argument("--speed", type=float, default=1.0, help="toe-finish: the speed, m/s")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    if a.workers < 1:
+        print("schedule_experiments: error: --workers must be >= 1", file=sys.stderr)
+        return 2
+    if a.experiment == "warm-options":
+        fn, jobs = warm_case, [(r, s, mu) for r, s in (("calibrated", 0.6), ("calibrated", 1.0), ("calibrated", 1.4),
+                                                       ("anthropometric", 1.0)) for mu in (1e-2, 1e-1)]
+    else:
+        fn, jobs = toe_case, [(a.speed, f) for f in TOE_FINISHES]
+    with ProcessPoolExecutor(a.workers) as ex:
+        for res in ex.map(fn, jobs):
+            print(res["case"])
+            for r in res["rows"]:
+                print("   ", json.dumps(r))
+            sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

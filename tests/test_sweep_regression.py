@@ -74,7 +74,12 @@ def test_calibrated_gait_a_lands_softly():
     assert float(calibrated_gait_a()["impulse_share"]) <= 0.02
 
 
-@pytest.mark.parametrize("path", RESULTS, ids=[p.name for p in RESULTS])
+#: every committed single result: the guarded ones above, the anthropometric robot's and the other robots'
+ALL_RESULTS = sorted({*RESULTS, *(p for d in ("hydroid-anthropometric", "g1", "talos")
+                                   for p in (RESULTS[0].parent / d).glob("*.json"))}) if RESULTS else []
+
+
+@pytest.mark.parametrize("path", ALL_RESULTS, ids=[f"{p.parent.name}/{p.name}" for p in ALL_RESULTS])
 def test_every_committed_result_verifies_at_head(path):
     """A committed result is a verified optimum, and stays one: its stored fine-grid samples pass this
     commit's verification (every named constraint, Pinocchio's impact map) on its own robot. A change of
@@ -85,6 +90,8 @@ def test_every_committed_result_verifies_at_head(path):
     verifies it in full."""
     from gaitopt.verify import verify
 
+    if path.parent.name in ("g1", "talos") and not _have_erd():
+        pytest.skip("example-robot-data is not installed (pip install gaitopt[robots])")
     rf = ResultFile.load(path)
     assert rf.status.value == "optimal", f"results/{path.name} is committed with status {rf.status.value}"
     problem = rf.problem()
@@ -92,3 +99,13 @@ def test_every_committed_result_verifies_at_head(path):
     report = verify(problem, ws.trajectory, factor=1)
     failed = [name for name in report.failed() if name != "vertical_momentum"]
     assert not failed, f"results/{path.name}: {failed}\n{report.summary()}"
+
+
+def _have_erd() -> bool:
+    import importlib.metadata
+
+    try:
+        importlib.metadata.distribution("example-robot-data")
+        return True
+    except importlib.metadata.PackageNotFoundError:
+        return False

@@ -57,17 +57,17 @@ class GaitSpec:
         object.__setattr__(self, "speed", check_speed(self.speed))
         object.__setattr__(self, "impactless", _flag(self.impactless, "impactless"))
         object.__setattr__(self, "trunk_roll_zero", _flag(self.trunk_roll_zero, "trunk_roll_zero"))
-        c = _number(self.clearance, "clearance")
+        c = finite_number(self.clearance, "clearance")
         if c < 0 or c > 0.5:
             raise InputError(f"clearance must be 0 to 0.5 m, got {self.clearance!r}")
         object.__setattr__(self, "clearance", c)
         if self.max_step_width is not None:
-            w = _number(self.max_step_width, "max_step_width")
+            w = finite_number(self.max_step_width, "max_step_width")
             if not 0 < w <= 2.0:
                 raise InputError(f"max step width must be > 0 and at most 2 m, got {self.max_step_width!r}")
             object.__setattr__(self, "max_step_width", w)
         if self.max_impulse_share is not None:
-            s = _number(self.max_impulse_share, "max_impulse_share")
+            s = finite_number(self.max_impulse_share, "max_impulse_share")
             if not 0 <= s <= 1:
                 raise InputError(f"max impulse share must be 0 to 1, got {self.max_impulse_share!r}")
             object.__setattr__(self, "max_impulse_share", s)
@@ -151,7 +151,8 @@ def check_toe_range(rng) -> tuple[float, float]:
     return lo, hi
 
 
-def _number(x, name: str) -> float:
+def finite_number(x, name: str) -> float:
+    """``x`` as a finite float (a bool is not a number), else an InputError naming ``name``."""
     if isinstance(x, bool):
         raise InputError(f"{name} must be a number, got {x!r}")
     try:
@@ -169,5 +170,5 @@ def _flag(x, name: str) -> bool:
     return x
 
 
-__all__ = ["GaitSpec", "GAIT_NAMES", "DEFAULT_TOE_ANGLE_RANGE", "MIN_SPEED", "MAX_SPEED", "check_speed",
+__all__ = ["GaitSpec", "GAIT_NAMES", "DEFAULT_TOE_ANGLE_RANGE", "MIN_SPEED", "MAX_SPEED", "check_speed", "finite_number",
            "check_toe_range"]

@@ -52,6 +52,7 @@ import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
+from gaitopt.robot.params import Param
 from gaitopt.robot.urdf_model import locked_configuration, resolve_urdf, welded_to
 
 #: the roles a leg joint may have (each at most once per leg); both legs list the same roles
@@ -62,15 +63,6 @@ LIMIT_KEYS = ("lower", "upper", "velocity", "effort")
 LIMIT_UNITS = {"lower": "rad", "upper": "rad", "velocity": "rad/s", "effort": "N.m"}
 #: [mirror]: the tolerances of the legs' inertial mirror check a description may widen (with a source)
 MIRROR_UNITS = {"mass": "kg", "com": "m", "inertia": "kg.m^2"}
-
-
-@dataclass(frozen=True)
-class Param:
-    """One number with its unit and provenance."""
-
-    value: float
-    unit: str
-    source: str
 
 
 @dataclass(frozen=True)

@@ -119,17 +119,9 @@ def parse_spec(args):
 
 
 def _float(text, name: str) -> float:
-    import math
+    from gaitopt.problem.spec import finite_number
 
-    from gaitopt.errors import InputError
-
-    try:
-        v = float(text)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name} must be a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise InputError(f"{name} must be finite, got {text!r}")
-    return v
+    return finite_number(text, name)
 
 
 def parse_toe_range(text: str) -> tuple[float, float]:

@@ -132,15 +132,19 @@ class WorkerPool:
 
     def close(self) -> None:
         ex, self._ex = self._ex, None
-        if ex is None:
-            return
-        procs = list(getattr(ex, "_processes", {}).values())
-        ex.shutdown(wait=False, cancel_futures=True)
-        for p in procs:
-            if p.is_alive():
-                p.terminate()
-        for p in procs:
-            p.join(timeout=5)
+        if ex is not None:
+            stop_executor(ex)
+
+
+def stop_executor(ex) -> None:
+    """Cancel the queued work of process pool ``ex`` and end its workers now (work in flight is lost)."""
+    procs = list(getattr(ex, "_processes", {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5)
 
 
 __all__ = ["WorkerPool", "Parcel", "pack", "unpack", "portable"]

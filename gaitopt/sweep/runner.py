@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Generator
 
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import select_best
+from gaitopt.solve.parallel import stop_executor
 from gaitopt.sweep.plan import gait_plan, starts_for
 from gaitopt.sweep.store import SweepStore
 from gaitopt.sweep.tasks import GAIT_VARIANTS, StartResult, StartTask, run_start
@@ -100,7 +101,7 @@ def make_executor(workers: int, scheduler: str | None):
 
     ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
                                 initializer=worker_init, initargs=(os.getpid(),))
-    return ex, lambda: _stop_pool(ex)
+    return ex, lambda: stop_executor(ex)  # a start in flight is lost, never recorded
 
 
 #: seconds between two checks of a worker that its driver is alive
@@ -139,17 +140,6 @@ def _watch_driver(driver: int) -> None:
         time.sleep(WATCH_S)
         if os.getppid() != driver:
             os._exit(1)
-
-
-def _stop_pool(ex) -> None:
-    """Cancel the queued starts and end the workers now (a start in flight is lost, never recorded)."""
-    procs = list(getattr(ex, "_processes", {}).values())
-    ex.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-    for p in procs:
-        p.join(timeout=5)
 
 
 class Progress:

@@ -4,23 +4,16 @@ role, :func:`test_plot_figures.synthetic_step`) is drawn like the Hydroid's, fro
 7 for the Hydroid); a result naming a file outside ``problems/`` is drawn from its robot file or
 refused, and /etc/passwd is never opened. No solve. The G1 needs example-robot-data."""
 
-import importlib.metadata
 import os
 import sys
 
 import numpy as np
 import pytest
+from robots_extra import needs_erd
 from test_plot_figures import MAGIC, synthetic_result, synthetic_step, write_result
 
 from gaitopt import cli
 from gaitopt.provenance import problems_dir, repo_root
-
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="example-robot-data is not installed (pip install gaitopt[robots])")
 
 G1 = "problems/g1/g1.toml"
 HYDROID = "problems/hydroid-anthropometric/hydroid-anthropometric.toml"

@@ -20,13 +20,12 @@ The toy robot (tests/toy_biped.py) always runs; the G1 and Talos need example-ro
 
 from __future__ import annotations
 
-import importlib.metadata
-
 import numpy as np
 import pinocchio as pin
 import pytest
-
 import toy_biped
+from robots_extra import needs_erd
+
 from gaitopt.provenance import problems_dir
 from gaitopt.robot.reroot import FOOT_POINTS, STANCE, SWING, load_rerooted
 
@@ -36,12 +35,6 @@ N_RANDOM = 20
 MIRROR = np.diag([1.0, -1.0, 1.0])
 MEASURED: dict[str, float] = {}  #: worst errors, printed at the end of the module (pytest -s)
 
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="example-robot-data is not installed (pip install gaitopt[robots])")
 ROBOTS = ["toy", pytest.param("g1", marks=needs_erd), pytest.param("talos", marks=needs_erd)]
 
 

@@ -1,16 +1,15 @@
 """Tests for gaitopt.robot.summary (``gaitopt model``): a Hydroid parameter file, and a biped description
 (the G1, which needs example-robot-data)."""
 
-import importlib.metadata
 
 import pytest
+from robots_extra import needs_erd
 
 from gaitopt import cli
 from gaitopt.provenance import problems_dir
 from gaitopt.robot.params import load_params
 from gaitopt.robot.summary import WIDTH
 from gaitopt.robot.urdf import JOINT_NAMES
-
 
 #: the robot whose numbers these tests check: the anthropometric reconstruction
 ROBOT = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
@@ -75,12 +74,6 @@ def test_print_summary_directly(capsys):
 
 
 # --- a biped description (any flat-footed URDF robot): the re-rooted chain ------------------------------
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="example-robot-data is not installed (pip install gaitopt[robots])")
 
 
 @needs_erd

@@ -6,6 +6,7 @@ purpose); its stored samples pass this commit's verification."""
 import functools
 
 import pytest
+from robots_extra import HAVE_ERD
 
 from gaitopt.result import ResultFile
 from gaitopt.sweep.regression import TOLERANCE, committed_results, read_table, resolve
@@ -90,7 +91,7 @@ def test_every_committed_result_verifies_at_head(path):
     verifies it in full."""
     from gaitopt.verify import verify
 
-    if path.parent.name in ("g1", "talos") and not _have_erd():
+    if path.parent.name in ("g1", "talos") and not HAVE_ERD:
         pytest.skip("example-robot-data is not installed (pip install gaitopt[robots])")
     rf = ResultFile.load(path)
     assert rf.status.value == "optimal", f"results/{path.name} is committed with status {rf.status.value}"
@@ -99,13 +100,3 @@ def test_every_committed_result_verifies_at_head(path):
     report = verify(problem, ws.trajectory, factor=1)
     failed = [name for name in report.failed() if name != "vertical_momentum"]
     assert not failed, f"results/{path.name}: {failed}\n{report.summary()}"
-
-
-def _have_erd() -> bool:
-    import importlib.metadata
-
-    try:
-        importlib.metadata.distribution("example-robot-data")
-        return True
-    except importlib.metadata.PackageNotFoundError:
-        return False

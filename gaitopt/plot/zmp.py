@@ -35,15 +35,25 @@ def _by_phase(ax, t, y, phase, lw=1.6, labels=True):
 
 
 def plot_zmp(res: Result, model: PlotModel):
-    from matplotlib.patches import Rectangle
-
-    z, t = res.zmp * 1000.0, res.t  # mm
-    (x0, x1), (y0, y1) = (tuple(1000.0 * v for v in model.foot_x), tuple(1000.0 * v for v in model.foot_y))
-    bounds, spans = res.phase_boundaries(), res.toe_spans()
-
+    """Fig. 6 of the paper: the ZMP path in the sole (left) and its coordinates against time (right), mm."""
+    z = res.zmp * 1000.0  # mm
+    box = (tuple(1000.0 * v for v in model.foot_x), tuple(1000.0 * v for v in model.foot_y))
     fig = new_figure(12.0, 5.6)
     grid = fig.add_gridspec(2, 2, width_ratios=[1.1, 1.0], height_ratios=[1.3, 1.0])
-    ax = fig.add_subplot(grid[:, 0])
+    _sole_panel(fig.add_subplot(grid[:, 0]), res, z, box)
+    axx = fig.add_subplot(grid[0, 1])
+    _x_panel(axx, res, z, box)
+    _y_panel(fig.add_subplot(grid[1, 1], sharex=axx), res, z, box)
+    fig.suptitle(f"Zero moment point \u2014 {res.title()}")
+    return fig
+
+
+def _sole_panel(ax, res: Result, z: np.ndarray, box) -> None:
+    """The ZMP path over the stance sole, each phase its own run."""
+    from matplotlib.patches import Rectangle
+
+    (x0, x1), (y0, y1) = box
+    t = res.t
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=True, facecolor="0.93", edgecolor="k",
                            lw=1.5, label="stance sole"))
     ax.plot([0.0, 0.0], [y0, y1], color="k", lw=3.0, solid_capstyle="butt", label="toe line x = 0", zorder=2)
@@ -72,12 +82,15 @@ def plot_zmp(res: Result, model: PlotModel):
     ax.legend(fontsize=7.5, loc="lower left", framealpha=0.85)
     ax.grid(True, alpha=0.3)
 
-    # Fig. 6b: x_zmp vs time, inside the foot's extent [-L_p, 0] in the flat subphase, on the toe line after
-    axx = fig.add_subplot(grid[0, 1])
+
+def _x_panel(axx, res: Result, z: np.ndarray, box) -> None:
+    """Fig. 6b: x_zmp vs time, inside the foot's extent [-L_p, 0] in the flat subphase, on the toe line after."""
+    (x0, x1), _ = box
+    t, bounds, pad = res.t, res.phase_boundaries(), 0.1 * (x1 - x0)
     axx.axhspan(x0, x1, color="0.9", lw=0, label=f"stance foot, x in [{x0:.0f}, {x1:.0f}] mm")
     axx.axhline(0.0, color="k", lw=1.8, label="toe line x = 0")
     _by_phase(axx, t, z[:, 0], res.phase)
-    mark_phases(axx, bounds, label=True, toe_spans=spans)
+    mark_phases(axx, bounds, label=True, toe_spans=res.toe_spans())
     change = np.flatnonzero(res.phase[1:] != res.phase[:-1]) + 1
     for i, tb in zip(change, bounds):
         if res.phase[i] == "toe":  # the jump of the ZMP to the toe line (Fig. 6b)
@@ -92,14 +105,16 @@ def plot_zmp(res: Result, model: PlotModel):
     axx.grid(True, alpha=0.3)
     axx.tick_params(labelbottom=False)
 
-    axy = fig.add_subplot(grid[1, 1], sharex=axx)
+
+def _y_panel(axy, res: Result, z: np.ndarray, box) -> None:
+    """y_zmp vs time, inside the foot's width."""
+    (x0, x1), (y0, y1) = box
+    pad = 0.1 * (x1 - x0)
     axy.axhspan(y0, y1, color="0.9", lw=0, label=f"foot width, y in [{y0:.0f}, {y1:.0f}] mm")
-    _by_phase(axy, t, z[:, 1], res.phase, labels=False)
-    mark_phases(axy, bounds, toe_spans=spans)
+    _by_phase(axy, res.t, z[:, 1], res.phase, labels=False)
+    mark_phases(axy, res.phase_boundaries(), toe_spans=res.toe_spans())
     axy.set_ylim(min(y0 - 3 * pad, np.min(z[:, 1]) - pad), max(y1 + 3 * pad, np.max(z[:, 1]) + pad))
     axy.set_xlabel("time (s)")
     axy.set_ylabel("$y_{ZMP}$ (mm)")
     axy.legend(fontsize=7, loc="lower right", framealpha=0.85)
     axy.grid(True, alpha=0.3)
-    fig.suptitle(f"Zero moment point \u2014 {res.title()}")
-    return fig

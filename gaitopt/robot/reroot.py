@@ -154,86 +154,112 @@ def _joint_model(axis: np.ndarray):
     return pin.JointModelRevoluteUnaligned(axis)
 
 
-def build(desc: BipedDescription, floating: bool = False) -> pin.Model:
-    """The chain (``floating`` False) or the floating model of a description (module docstring)."""
-    m0 = desc.model
-    d0 = m0.createData()
-    q0 = desc.locked_configuration()
-    pin.forwardKinematics(m0, d0, q0)
-    pin.updateFramePlacements(m0, d0)
-    st, sw = desc.legs[STANCE], desc.legs[SWING]
-    st_ids = [m0.getJointId(n) for n in st.joints]
-    sw_ids = [m0.getJointId(n) for n in sw.joints]
-    carrier = welded_to(m0, set(st_ids) | set(sw_ids))
-    foot = {s: d0.oMf[m0.getFrameId(desc.legs[s].foot, pin.FrameType.BODY)] for s in (STANCE, SWING)}
-    T = foot[STANCE] * pin.SE3(np.eye(3), st.sole.points()["toe"])  # stance toe frame, pelvis coordinates
-    g = np.array([0.0, 0.0, -desc.gravity.value])
+@dataclass
+class _Chain:
+    """The chain under construction: the URDF model at its locked configuration and the new model.
 
-    m = pin.Model()
-    m.name = desc.name
-    m.gravity.linear = g
-    W = {}  # chain joint id -> its frame at q = 0 in the pelvis coordinates
-    owner = {}  # URDF joint whose body a chain joint carries -> chain joint id
+    ``W`` maps a chain joint id to its frame at q = 0 in the pelvis coordinates, ``owner`` a URDF joint
+    (whose body a chain joint carries) to that chain joint, ``T`` is the stance toe frame.
+    """
 
-    def add(parent: int, jmodel, frame: pin.SE3, name: str, lim) -> int:
-        placement = (W[parent] if parent else T).actInv(frame)
+    desc: BipedDescription
+    floating: bool
+    m: pin.Model = field(default_factory=pin.Model)
+    W: dict = field(default_factory=dict)
+    owner: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        desc = self.desc
+        self.m0 = desc.model
+        self.d0 = self.m0.createData()
+        pin.forwardKinematics(self.m0, self.d0, desc.locked_configuration())
+        pin.updateFramePlacements(self.m0, self.d0)
+        self.st, self.sw = desc.legs[STANCE], desc.legs[SWING]
+        self.st_ids = [self.m0.getJointId(n) for n in self.st.joints]
+        self.sw_ids = [self.m0.getJointId(n) for n in self.sw.joints]
+        self.carrier = welded_to(self.m0, set(self.st_ids) | set(self.sw_ids))
+        self.foot = {s: self.d0.oMf[self.m0.getFrameId(desc.legs[s].foot, pin.FrameType.BODY)]
+                     for s in (STANCE, SWING)}
+        self.T = self.foot[STANCE] * pin.SE3(np.eye(3), self.st.sole.points()["toe"])
+        self.m.name = desc.name
+        self.m.gravity.linear = np.array([0.0, 0.0, -desc.gravity.value])
+
+    def add(self, parent: int, jmodel, frame: pin.SE3, name: str, lim) -> int:
+        """Append a joint whose frame at q = 0 is ``frame`` (pelvis coordinates); limits (effort,
+        velocity, lower, upper) or None."""
+        placement = (self.W[parent] if parent else self.T).actInv(frame)
         if lim is None:
-            j = m.addJoint(parent, jmodel, placement, name)
+            j = self.m.addJoint(parent, jmodel, placement, name)
         else:
-            j = m.addJoint(parent, jmodel, placement, name, *(np.array([x]) for x in lim))
-        W[j] = frame
-        m.addJointFrame(j)
+            j = self.m.addJoint(parent, jmodel, placement, name, *(np.array([x]) for x in lim))
+        self.W[j] = frame
+        self.m.addJointFrame(j)
         return j
 
-    toe_lim = desc.toe
-    if floating:
-        j = add(0, pin.JointModelFreeFlyer(), T, "root_joint", None)
-    else:
-        j = add(0, pin.JointModelRY(), T, "toe", (0.0, toe_lim["velocity"].value, toe_lim["lower"].value,
-                                                 toe_lim["upper"].value))
-    owner[st_ids[-1]] = j
-    for k in reversed(range(len(st_ids))):  # ankle -> hip; chain joint k carries the URDF body k - 1
-        ju = st_ids[k]
-        lim = st.limits[st.joints[k]]
-        j = add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"st_{st.roles[k]}",
-                (lim["effort"].value, lim["velocity"].value, 0.0 - lim["upper"].value, 0.0 - lim["lower"].value))
-        owner[st_ids[k - 1] if k > 0 else 1] = j
-    for k, ju in enumerate(sw_ids):  # hip -> ankle
-        lim = sw.limits[sw.joints[k]]
-        j = add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"sw_{sw.roles[k]}",
-                (lim["effort"].value, lim["velocity"].value, lim["lower"].value, lim["upper"].value))
-        owner[ju] = j
+    def joints(self) -> None:
+        """The toe (or free flyer), the stance leg reversed (q_chain = -q_urdf), the swing leg."""
+        st, sw, d0 = self.st, self.sw, self.d0
+        toe = self.desc.toe
+        if self.floating:
+            j = self.add(0, pin.JointModelFreeFlyer(), self.T, "root_joint", None)
+        else:
+            j = self.add(0, pin.JointModelRY(), self.T, "toe",
+                         (0.0, toe["velocity"].value, toe["lower"].value, toe["upper"].value))
+        self.owner[self.st_ids[-1]] = j
+        for k in reversed(range(len(self.st_ids))):  # ankle -> hip; chain joint k carries URDF body k - 1
+            ju = self.st_ids[k]
+            lim = st.limits[st.joints[k]]
+            j = self.add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"st_{st.roles[k]}",
+                         (lim["effort"].value, lim["velocity"].value, 0.0 - lim["upper"].value, 0.0 - lim["lower"].value))
+            self.owner[self.st_ids[k - 1] if k > 0 else 1] = j
+        for k, ju in enumerate(self.sw_ids):  # hip -> ankle
+            lim = sw.limits[sw.joints[k]]
+            j = self.add(j, _joint_model(joint_axis(d0, ju)), d0.oMi[ju], f"sw_{sw.roles[k]}",
+                         (lim["effort"].value, lim["velocity"].value, lim["lower"].value, lim["upper"].value))
+            self.owner[ju] = j
 
-    # bodies: the URDF bodies welded to each chain body, in the chain joint's frame
-    for c in range(1, m.njoints):
-        Y = pin.Inertia.Zero()
-        for i, ci in carrier.items():
-            if owner[ci] == c:
-                Y += d0.oMi[i].act(m0.inertias[i])
-        m.appendBodyToJoint(c, W[c].actInv(Y), pin.SE3.Identity())
+    def bodies(self) -> None:
+        """Each chain body: the URDF bodies welded to it, in the chain joint's frame."""
+        for c in range(1, self.m.njoints):
+            Y = pin.Inertia.Zero()
+            for i, ci in self.carrier.items():
+                if self.owner[ci] == c:
+                    Y += self.d0.oMi[i].act(self.m0.inertias[i])
+            self.m.appendBodyToJoint(c, self.W[c].actInv(Y), pin.SE3.Identity())
 
-    def frame(name: str, c: int, placement: pin.SE3, ftype) -> None:
-        m.addFrame(pin.Frame(name, c, W[c].actInv(placement), ftype), False)
+    def frame(self, name: str, c: int, placement: pin.SE3, ftype) -> None:
+        self.m.addFrame(pin.Frame(name, c, self.W[c].actInv(placement), ftype), False)
 
-    legs = set(st_ids) | set(sw_ids)
-    own = [f"{p}_{n}" for p in ("st", "sw") for n in FOOT_POINTS] + ["trunk_center", "toe"] + list(m.names)
-    for fid, f in enumerate(m0.frames):
-        if fid == 0 or f.name == "root_joint":
-            continue
-        if f.name in own:
-            raise InputError(f"biped.urdf: the URDF has a frame {f.name!r}, a name the chain reserves")
-        ftype = f.type
-        if ftype == pin.FrameType.JOINT:
-            ftype = pin.FrameType.OP_FRAME if f.parentJoint in legs else pin.FrameType.FIXED_JOINT
-        frame(f.name, owner[carrier[f.parentJoint]], d0.oMf[fid], ftype)
-    for s, prefix in ((STANCE, "st"), (SWING, "sw")):
-        c = owner[st_ids[-1]] if s == STANCE else owner[sw_ids[-1]]
-        for name, p in desc.legs[s].sole.points().items():
-            frame(f"{prefix}_{name}", c, foot[s] * pin.SE3(np.eye(3), p), pin.FrameType.OP_FRAME)
-    frame("trunk_center", owner[1], pin.SE3.Identity(), pin.FrameType.OP_FRAME)
-    if floating:
-        frame("toe", 1, T, pin.FrameType.FIXED_JOINT)
-    return m
+    def frames(self) -> None:
+        """Every URDF frame under its own name, then the feet's points and ``trunk_center``."""
+        m0, d0 = self.m0, self.d0
+        legs = set(self.st_ids) | set(self.sw_ids)
+        own = [f"{p}_{n}" for p in ("st", "sw") for n in FOOT_POINTS] + ["trunk_center", "toe"] + list(self.m.names)
+        for fid, f in enumerate(m0.frames):
+            if fid == 0 or f.name == "root_joint":
+                continue
+            if f.name in own:
+                raise InputError(f"biped.urdf: the URDF has a frame {f.name!r}, a name the chain reserves")
+            ftype = f.type
+            if ftype == pin.FrameType.JOINT:
+                ftype = pin.FrameType.OP_FRAME if f.parentJoint in legs else pin.FrameType.FIXED_JOINT
+            self.frame(f.name, self.owner[self.carrier[f.parentJoint]], d0.oMf[fid], ftype)
+        for s, prefix in ((STANCE, "st"), (SWING, "sw")):
+            c = self.owner[self.st_ids[-1]] if s == STANCE else self.owner[self.sw_ids[-1]]
+            for name, p in self.desc.legs[s].sole.points().items():
+                self.frame(f"{prefix}_{name}", c, self.foot[s] * pin.SE3(np.eye(3), p), pin.FrameType.OP_FRAME)
+        self.frame("trunk_center", self.owner[1], pin.SE3.Identity(), pin.FrameType.OP_FRAME)
+        if self.floating:
+            self.frame("toe", 1, self.T, pin.FrameType.FIXED_JOINT)
+
+
+def build(desc: BipedDescription, floating: bool = False) -> pin.Model:
+    """The chain (``floating`` False) or the floating model of a description (module docstring)."""
+    chain = _Chain(desc, floating)
+    chain.joints()
+    chain.bodies()
+    chain.frames()
+    return chain.m
 
 
 def body_links(model: pin.Model) -> dict[str, tuple[str, ...]]:

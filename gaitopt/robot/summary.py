@@ -40,29 +40,37 @@ def _body_link(model, i: int) -> str:
 def summary_lines(biped) -> list[str]:
     """The summary of a :class:`~gaitopt.robot.model.Biped` as lines of at most :data:`WIDTH` chars."""
     p = biped.params
-    m = biped.chain
-    out: list[str] = []
-    out.append(f"Robot {p.name!r}")
+    out = [f"Robot {p.name!r}"]
     out.extend(textwrap.wrap(f"parameters: {p.path}; URDF: {biped.urdf_path.name}", WIDTH, initial_indent="  ",
                              subsequent_indent="    ", break_on_hyphens=False))
-    out.append(_rule("Global"))
-    declared = p.robot["total_mass"].value
-    out.append(f"total mass      {biped.mass:.6g} kg (Pinocchio model), {_g(declared)} kg declared, "
-               f"difference {biped.mass - declared:+.2e} kg")
-    out.append(f"height          {_g(p.robot['height'].value)} m")
-    out.append(f"gravity         {_g(p.gravity)} m/s^2  (m g = {biped.mass * p.gravity:.6g} N)")
-    out.append(f"friction        mu = {_g(p.friction)}")
-    out.append(f"foot            {_g(p.foot_length)} m x {_g(p.foot_width)} m (length x width), ankle height "
-               f"{_g(p.foot['ankle_height'].value)} m, ankle {_g(p.foot['ankle_to_heel'].value)} m in front "
-               f"of the heel")
-    out.append(f"hip spacing     {_g(biped.hip_spacing)} m")
-    seg = p.segments
-    out.append(f"segments        shank {_g(seg['shank_length'].value)} m, thigh {_g(seg['thigh_length'].value)} m, "
-               f"trunk {_g(seg['trunk_length'].value)} m")
+    return out + _global_lines(biped) + _body_lines(biped) + _joint_lines(biped) + _param_lines(p)
 
-    out.append(_rule("Bodies (Pinocchio model; CoM in the body frame, inertia about the CoM in body axes)"))
-    out.append(f"{'body':10s} {'joint':15s} {'mass kg':>9s}  {'CoM x, y, z (m)':>26s}  "
-               f"{'Ixx, Iyy, Izz (kg.m^2)':>33s}  {'products':>8s}")
+
+def _global_lines(biped) -> list[str]:
+    p = biped.params
+    declared = p.robot["total_mass"].value
+    seg = p.segments
+    return [
+        _rule("Global"),
+        f"total mass      {biped.mass:.6g} kg (Pinocchio model), {_g(declared)} kg declared, "
+        f"difference {biped.mass - declared:+.2e} kg",
+        f"height          {_g(p.robot['height'].value)} m",
+        f"gravity         {_g(p.gravity)} m/s^2  (m g = {biped.mass * p.gravity:.6g} N)",
+        f"friction        mu = {_g(p.friction)}",
+        f"foot            {_g(p.foot_length)} m x {_g(p.foot_width)} m (length x width), ankle height "
+        f"{_g(p.foot['ankle_height'].value)} m, ankle {_g(p.foot['ankle_to_heel'].value)} m in front "
+        f"of the heel",
+        f"hip spacing     {_g(biped.hip_spacing)} m",
+        f"segments        shank {_g(seg['shank_length'].value)} m, thigh {_g(seg['thigh_length'].value)} m, "
+        f"trunk {_g(seg['trunk_length'].value)} m",
+    ]
+
+
+def _body_lines(biped) -> list[str]:
+    m = biped.chain
+    out = [_rule("Bodies (Pinocchio model; CoM in the body frame, inertia about the CoM in body axes)"),
+           f"{'body':10s} {'joint':15s} {'mass kg':>9s}  {'CoM x, y, z (m)':>26s}  "
+           f"{'Ixx, Iyy, Izz (kg.m^2)':>33s}  {'products':>8s}"]
     massless = []
     for i in range(1, m.njoints):
         Y = m.inertias[i]
@@ -77,10 +85,14 @@ def summary_lines(biped) -> list[str]:
                    f"{I[0, 0]:10.3e} {I[1, 1]:10.3e} {I[2, 2]:10.3e}  {off:8.1e}")
     out.extend(textwrap.wrap("massless links (between the ankle and hip axes): " + ", ".join(massless),
                              WIDTH, subsequent_indent="  "))
+    return out
 
-    out.append(_rule("Chain joints (q index; limits of the Pinocchio model; swing-leg limits derived by E)"))
-    out.append(f"{'q':>2s} {'joint':15s} {'axis':4s} {'lower rad':>10s} {'upper rad':>10s} {'lower deg':>10s} "
-               f"{'upper deg':>10s} {'vel rad/s':>10s} {'torque N.m':>10s}  kind")
+
+def _joint_lines(biped) -> list[str]:
+    p, m = biped.params, biped.chain
+    out = [_rule("Chain joints (q index; limits of the Pinocchio model; swing-leg limits derived by E)"),
+           f"{'q':>2s} {'joint':15s} {'axis':4s} {'lower rad':>10s} {'upper rad':>10s} {'lower deg':>10s} "
+           f"{'upper deg':>10s} {'vel rad/s':>10s} {'torque N.m':>10s}  kind"]
     for i in range(1, m.njoints):
         k = i - 1
         lo, hi = float(m.lowerPositionLimit[k]), float(m.upperPositionLimit[k])
@@ -91,9 +103,12 @@ def summary_lines(biped) -> list[str]:
         out.append(f"{k:2d} {name:15s} {axis:4s} {lo:10.4f} {hi:10.4f} {math.degrees(lo):10.2f} "
                    f"{math.degrees(hi):10.2f} {float(m.velocityLimit[k]):10.3g} {float(m.effortLimit[k]):10.4g}"
                    f"  {kind}")
+    return out
 
-    out.append(_rule(f"Parameters and their provenance ({p.path.name})"))
-    names = [(n, prm) for n, prm in p.all_params()]
+
+def _param_lines(p) -> list[str]:
+    out = [_rule(f"Parameters and their provenance ({p.path.name})")]
+    names = list(p.all_params())
     wn = max(len(n) for n, _ in names)
     head = f"{'name':{wn}s}  {'value':>10s} {'unit':7s} "
     out.append(head + "source")
@@ -103,9 +118,9 @@ def summary_lines(biped) -> list[str]:
         wrapped = textwrap.wrap(prm.source, WIDTH - len(head)) or [""]
         out.append(first + wrapped[0])
         out.extend(indent + w for w in wrapped[1:])
-    out.append("")
-    out.append("sources: 'paper text' = Tlalolini, Chevallereau & Aoustin (2011); 'anthropometric' = Winter /")
-    out.append("de Leva / Drillis-Contini tables scaled to the robot; 'assumed' = our choice (Table I is lost).")
+    out += ["",
+            "sources: 'paper text' = Tlalolini, Chevallereau & Aoustin (2011); 'anthropometric' = Winter /",
+            "de Leva / Drillis-Contini tables scaled to the robot; 'assumed' = our choice (Table I is lost)."]
     return out
 
 

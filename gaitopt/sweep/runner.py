@@ -207,6 +207,7 @@ def run_sweep(cfg: SweepConfig, stream=None) -> dict:
 
 
 def _run(cfg: SweepConfig, store: SweepStore, executor, seed_speeds: dict, stream) -> dict:
+    """Drive every gait's chain of points to its end: feed stored rows, submit starts, store results."""
     chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol, seed_speeds[g])) for g in cfg.gaits]
     progress = Progress(len(cfg.gaits) * (len(cfg.speeds) + 4), cfg.workers, stream)
     t0 = time.perf_counter()
@@ -214,48 +215,62 @@ def _run(cfg: SweepConfig, store: SweepStore, executor, seed_speeds: dict, strea
     for c in chains:
         _advance(c, None)
     while True:
-        progressed = True
-        while progressed:  # feed rows already in the CSV, submit what is ready
-            progressed = False
-            for i, c in enumerate(chains):
-                if c.finished or c.inflight:
-                    continue
-                row = store.get(c.gait, c.request.speed)
-                if row is not None:
-                    progress.point(c.gait, c.request.speed, row, resumed=True)
-                    _advance(c, row)
-                    progressed = True
-                    continue
-                sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
-                if sources is None:
-                    continue  # waits for an earlier gait at this speed
-                c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
-                for st in c.starts:
-                    task = _task(cfg, c, st, store)
-                    c.inflight[st.label] = None
-                    futures[executor.submit(run_start, task)] = (c, st.label)
-                progressed = True
+        _submit_ready(cfg, chains, store, executor, futures, progress)
         if all(c.finished for c in chains):
             break
         if not futures:
             raise RuntimeError("sweep scheduler stalled (no task in flight, no chain ready)")
         done, _ = cf.wait(list(futures), return_when=cf.FIRST_COMPLETED)
         for f in done:
-            c, label = futures.pop(f)
-            try:
-                c.inflight[label] = f.result()
-            except Exception as exc:  # a worker died: recorded as the start's error
-                c.inflight[label] = StartResult(label, 0.0, None, f"{type(exc).__name__}: {exc}")
-            if all(v is not None for v in c.inflight.values()):
-                outcomes = [c.inflight[s.label] for s in c.starts]
-                kept = select_best(outcomes)
-                req = c.request
-                row = store.put(c.gait, req.speed, req.kind, cfg.nodes, kept, outcomes,
-                                {"continue_from": req.continue_from})
-                c.inflight = {}
-                progress.point(c.gait, req.speed, row, resumed=False)
+            _collect(cfg, store, progress, *futures.pop(f), f)
+    return _report(chains, progress, time.perf_counter() - t0)
+
+
+def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, futures: dict,
+                  progress: Progress) -> None:
+    """Until nothing changes: feed each idle chain the row already in the CSV, or submit its starts."""
+    progressed = True
+    while progressed:
+        progressed = False
+        for i, c in enumerate(chains):
+            if c.finished or c.inflight:
+                continue
+            row = store.get(c.gait, c.request.speed)
+            if row is not None:
+                progress.point(c.gait, c.request.speed, row, resumed=True)
                 _advance(c, row)
-    wall = time.perf_counter() - t0
+                progressed = True
+                continue
+            sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
+            if sources is None:
+                continue  # waits for an earlier gait at this speed
+            c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
+            for st in c.starts:
+                task = _task(cfg, c, st, store)
+                c.inflight[st.label] = None
+                futures[executor.submit(run_start, task)] = (c, st.label)
+            progressed = True
+
+
+def _collect(cfg: SweepConfig, store: SweepStore, progress: Progress, c, label: str, f) -> None:
+    """Record a finished start; when the point's starts are all in, store the best and advance."""
+    try:
+        c.inflight[label] = f.result()
+    except Exception as exc:  # a worker died: recorded as the start's error
+        c.inflight[label] = StartResult(label, 0.0, None, f"{type(exc).__name__}: {exc}")
+    if any(v is None for v in c.inflight.values()):
+        return
+    outcomes = [c.inflight[s.label] for s in c.starts]
+    req = c.request
+    row = store.put(c.gait, req.speed, req.kind, cfg.nodes, select_best(outcomes), outcomes,
+                    {"continue_from": req.continue_from})
+    c.inflight = {}
+    progress.point(c.gait, req.speed, row, resumed=False)
+    _advance(c, row)
+
+
+def _report(chains: list, progress: Progress, wall: float) -> dict:
+    """Print each gait's maximum speed and the sweep's totals; return them."""
     summary = {c.gait: {"v_max": c.result[0], "v_fail": c.result[1]} for c in chains}
     computed = progress.done - progress.skipped
     for g, s in summary.items():

@@ -51,15 +51,20 @@ def test_gait_b_converges_and_verifies(outcome_b):
 
 
 def test_passive_toe_on_the_fine_grid(outcome_b):
-    """Gamma_0 recomputed by pin.rnea on the 4x finer grid is within the passive_toe term's
-    verification tolerance, and the toe angle the zero dynamics would give drifts little from the plan."""
+    """The toe simulated by its zero dynamics stays within 1e-5 rad of the plan (the pass criterion);
+    Gamma_0 recomputed by pin.rnea on the 4x finer grid is reported, with its worst sample, and is small
+    against m g L_p; the heel never goes below the ground."""
     rep = outcome_b.report
     toe = np.array([p == "toe" for p in rep.phase])
-    mgl = outcome_b.problem.biped.mass * outcome_b.problem.biped.gravity * outcome_b.problem.biped.foot_length
-    assert np.max(np.abs(rep.tau[toe, 0])) / mgl <= outcome_b.problem.path["passive_toe"].verify_tolerance
-    assert np.all(rep.q[toe, 0] >= -1e-9)  # the heel never goes below the ground
-    drift = toe_drift(outcome_b.problem.biped, outcome_b.trajectory)
-    assert drift is not None and drift.max_angle <= np.radians(0.5), drift
+    b = outcome_b.problem.biped
+    mgl = b.mass * b.gravity * b.foot_length
+    reported = rep.violations["passive_toe"]
+    assert reported.value == pytest.approx(np.max(np.abs(rep.tau[toe, 0])) / mgl, rel=1e-12)
+    assert reported.passes(rep.tolerance) and reported.value <= 0.1
+    assert rep.violations["passive_toe_drift"].value * 0.01 <= 1e-5  # rad
+    assert np.all(rep.q[toe, 0] >= -1e-9)
+    drift = toe_drift(b, outcome_b.trajectory)
+    assert drift is not None and drift.max_angle <= 1e-5, drift
 
 
 def test_rear_foot_on_its_toe_at_the_impact(outcome_b):

@@ -220,6 +220,11 @@ def test_two_phases_junction_and_toe_terms(problem):
     mgL = b.mass * b.gravity * b.foot_length
     assert r.violations["passive_toe"].value == pytest.approx(np.max(np.abs(r.tau[j:, 0])) / mgL, rel=1e-12)
     assert "(toe)" in r.violations["passive_toe"].where and "(flat)" in r.violations["flat_contact"].where
+    # the residual toe torque is reported, not a pass criterion; what it does to the motion decides: a toe
+    # held still against the weight's moment would fall, so the simulated drift fails
+    assert r.violations["passive_toe"].value > 1e-2 and "passive_toe" not in r.failed()
+    assert "passive_toe_drift" in r.failed() and r.violations["passive_toe_drift"].value * 0.01 > 1e-5
+    assert r.max_violation >= r.violations["passive_toe_drift"].value
 
 
 # ---------------------------------------------------------------- (4) vertical momentum -------------

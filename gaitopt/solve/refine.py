@@ -5,8 +5,8 @@ The constraints of a direct transcription hold at its points; the verification c
 A failure between the points is a discretisation error of the interval that holds it, so
 :func:`refined_mesh` halves those intervals (Betts' error-driven refinement; GPOPS-II does the same
 with its collocation error) and leaves the rest of the mesh alone: the NLP grows by a few intervals,
-not by a factor of two. A failure that no interval holds (an event at the impact, the momentum balance,
-the passive toe's simulated drift) is not local; :func:`refined_spec` then doubles every phase.
+not by a factor of two. A failure that no interval holds (an event at the impact, the momentum balance)
+is not local; :func:`refined_spec` then doubles every phase.
 
 Where a failing sample sits on a knot, both intervals around it are split. The passive toe's drift
 (its zero dynamics simulated between the points) is attributed to the toe intervals where the

@@ -15,7 +15,16 @@ every spline trajectory is a feasible point of this transcription. Without it (t
 Hermite-Simpson, with a_m free) the optimiser exploits the freedom: with three free accelerations per
 interval it cancels stance torques exactly at the collocation points while the torques between them
 grow (seen here: tau'tau 20 at the points, 3000 between them near the landing; the verification on the
-finer grid caught it). Path constraints are imposed at every point, the cost integrated by Simpson's
+finer grid caught it).
+
+One coordinate keeps its a_m free: the passive toe q0 in a toe phase. There it is no control: Gamma_0 = 0
+at each point fixes it (the zero dynamics, paper eq. (6)), so the optimiser gains no torque freedom, and
+the separated rule is then Hermite-Simpson's fourth-order collocation of the toe's equation of motion,
+as the spline method's toe time law is (:mod:`gaitopt.transcription.toe_path`); v0 is the cubic Hermite
+of (v0, a0) and a0 the quadratic through a_k, a_m, a_k+1 (the sampler's interpolants). Measured on gait
+B's long toe rotation at 1 m/s (calibrated robot, from gait A's optimum, local refinements): the toe's
+simulated drift met 1e-5 rad after 3 refinements in 56 s, against 5 refinements in 325 s with a0
+piecewise linear. Path constraints are imposed at every point, the cost integrated by Simpson's
 rule (exact for the cubic pieces' polynomial parts). Because each point's
 variables are its own, the path constraints' derivatives are block diagonal: the NLP assembles the
 Lagrangian Hessian from one per-point Hessian mapped over the mesh. In a flat-foot phase the toe
@@ -138,9 +147,11 @@ class HermiteSimpson:
             # defects divided by h: rad/s and rad/s^2
             dq = (q[:, k1] - q[:, k]) / h - (v[:, k] + 4 * v[:, m] + v[:, k1]) / 6
             dv = (v[:, k1] - v[:, k]) / h - (a[:, k] + 4 * a[:, m] + a[:, k1]) / 6
-            # piecewise-linear acceleration: a_m is the mean of its knots (see the module docstring)
-            ia = a[:, m] - (a[:, k] + a[:, k1]) / 2
-            eqs.append((f"{ph.name}.linear_acceleration", ca.vec(ia), np.full(nr * N, 1.0)))
+            # piecewise-linear acceleration: a_m is the mean of its knots (see the module docstring),
+            # except the passive toe's where it moves: its a_m is fixed by Gamma_0 = 0 (zero dynamics)
+            la = 1 if ph.toe_free else 0
+            ia = a[la:, m] - (a[la:, k] + a[la:, k1]) / 2
+            eqs.append((f"{ph.name}.linear_acceleration", ca.vec(ia), np.full((nr - la) * N, 1.0)))
             eqs.append((f"{ph.name}.interpolation_q", ca.vec(iq), np.full(nr * N, 0.01)))
             eqs.append((f"{ph.name}.interpolation_v", ca.vec(iv), np.full(nr * N, 0.01)))
             eqs.append((f"{ph.name}.collocation_q", ca.vec(dq), np.full(nr * N, 1.0)))
@@ -155,7 +166,9 @@ class HermiteSimpson:
         which stay inside the convex hull of their Bezier control points. Bounding the inner control
         points (q_k + h v_k/3, q_k+1 - h v_k+1/3 for q; v_k + h a_k/2 for v) as well as the knots
         guarantees the angle and speed limits for all t, not only at the points (in a toe phase the toe
-        angle's range too: the stance heel stays above the ground between the points).
+        angle's range too: the stance heel stays above the ground between the points). In a toe phase the
+        toe's v is the cubic Hermite of (v, a) at the knots (its a_m is free, see :meth:`equalities`):
+        its inner control points are v_k + h a_k/3 and v_k+1 - h a_k+1/3.
 
         Heel-off: a toe phase after a flat one starts at q0 = 0 with rate 0 (the junction's equalities).
         The bound q0 >= 0 there, and the hull row q0 + h/3 v0 >= 0 of its first interval, are then
@@ -178,8 +191,18 @@ class HermiteSimpson:
                 lo_in[0, 0] = -np.inf  # q0 + h/3 v0 = 0 at heel-off, identically (see heel_off_rows)
             out.append((f"{ph.name}.hull_q_in", ca.vec(q[r, k] + h / 3 * v[r, k]), lo_in.ravel("F"), hi.ravel("F"), 1.0))
             out.append((f"{ph.name}.hull_q_out", ca.vec(q[r, k1] - h / 3 * v[r, k1]), lo.ravel("F"), hi.ravel("F"), 1.0))
-            out.append((f"{ph.name}.hull_v", ca.vec(v[r, k] + h / 2 * a[r, k]), -vm.ravel("F"), vm.ravel("F"),
-                        vm.ravel("F")))
+            if ph.toe_free:  # the toe's v is a cubic (its a_m free): its inner control points are bounded
+                va = slice(1, nq)
+                hv = self._h(var[f"{ph.name}.T"], f, 1)
+                v0 = ca.vertcat(v[0, k] + hv / 3 * a[0, k], v[0, k1] - hv / 3 * a[0, k1])
+                vm0 = np.full(2 * N, lim.velocity[0])
+                out.append((f"{ph.name}.hull_v_toe", ca.vec(v0), -vm0, vm0, vm0))
+            else:
+                va = r
+            hh = self._h(var[f"{ph.name}.T"], f, nq - va.start)
+            vmv = np.tile(lim.velocity[va, None], N)
+            out.append((f"{ph.name}.hull_v", ca.vec(v[va, k] + hh / 2 * a[va, k]), -vmv.ravel("F"), vmv.ravel("F"),
+                        vmv.ravel("F")))
         return out
 
     # --- numeric ------------------------------------------------------------------------------------

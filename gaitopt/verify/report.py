@@ -109,7 +109,8 @@ class VerificationReport:
         w = max([len(n) for n in self.violations] + [17])
         for n, v in self.violations.items():
             flag = "ok  " if v.passes(self.tolerance) else "FAIL"
-            own = "" if v.tolerance is None else f", its tolerance {v.tolerance:.1e}"
+            own = ("" if v.tolerance is None else ", reported (not a pass criterion)" if v.tolerance == float("inf")
+                   else f", its tolerance {v.tolerance:.1e}")
             lines.append(f"  {n:<{w}s} {flag} {v.value:10.3e}  at {v.where}  [{v.scale_note}{own}]")
         flag = "ok  " if self.momentum_ok() else "FAIL"
         lines.append(f"  {'vertical_momentum':<{w}s} {flag} {self.vertical_momentum_residual:10.3e}  "

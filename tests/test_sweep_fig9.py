@@ -86,7 +86,7 @@ def test_b_reaches_a_higher_maximum_speed(sweep):
 
 
 @pytest.mark.xfail(strict=True, reason="not shown in this reduced sweep: on the calibrated robot (83870ed, N = 8) no "
-                   "impactless point verified (the committed optimum at 1 m/s, 053f924, costs 1.27x the committed gait B; "
+                   "impactless point verified (the committed optimum at 1 m/s, c6b88bb, costs 1.30x the committed gait B; "
                    "on the anthropometric robot it was 2.5x)")
 def test_impactless_b_costs_little_more_than_b_below_1_9(sweep):
     v, jb, ji = common(sweep, "B", "B-impactless")

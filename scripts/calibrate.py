@@ -91,9 +91,9 @@ def main(argv=None) -> int:
         return 2
 
 
-def run(a, argv: list[str] | None = None) -> int:
-    base = a.robot
-    params = load_params(base)
+def _samples(a) -> list[dict]:
+    """The candidates: the Latin hypercube's, or the --set one (and, with --one-at-a-time, it with each
+    value reverted in turn); the base robot first with --include-base."""
     samples = samples_of(latin_hypercube(a.candidates, np.random.default_rng(a.seed)))
     if a.set is not None:
         known = {k for k, *_ in RANGES}
@@ -109,6 +109,30 @@ def run(a, argv: list[str] | None = None) -> int:
             samples += [{k: v for k, v in full.items() if k != drop} for drop in full]
     if a.include_base:
         samples.insert(0, {})
+    return samples
+
+
+def _write(a, argv, base, chosen: dict | None, meets_all: bool) -> int:
+    """Write the chosen candidate's robot file (--write), each changed value with its source."""
+    if chosen is None:
+        print(f"no candidate verified: {a.write} not written")
+        return 1
+    unmet = [k for k, v in gait_a_checks(chosen["features"]).items() if not v]
+    which = "--set" if a.set is not None else f"seed {a.seed} candidate {chosen['index']}"
+    what = (f"calibrated: scripts/calibrate.py {which}, N = {a.nodes}, gait A at {a.speed} m/s "
+            + (f"(targets not met: {', '.join(unmet)})" if unmet else "(every target met)"))
+    src = {k: f"{what}; range: {RANGE_SOURCE.get(k, 'total mass kept: the trunk absorbs the legs')}"
+           for k in chosen["changes"]}
+    write_variant(base, chosen["changes"], a.write, source=src, name=a.name, header=header(base, what, argv))
+    print(f"wrote {a.write} and its URDF: the {'candidate meeting every target' if meets_all else 'closest candidate'}"
+          + (f"; targets not met: {', '.join(unmet)}" if unmet else ""))
+    return 0
+
+
+def run(a, argv: list[str] | None = None) -> int:
+    base = a.robot
+    params = load_params(base)
+    samples = _samples(a)
     names = [k for k, *_ in RANGES]
     rows, best, best_cand = [], None, None
     print(f"calibrate: {len(samples)} candidates, gait A at {a.speed} m/s, N = {a.nodes}, seed {a.seed}")
@@ -169,19 +193,7 @@ def run(a, argv: list[str] | None = None) -> int:
         write_csv(a.csv, rows)
         print(f"wrote {a.csv}")
     if a.write:
-        chosen = best_cand or best
-        if chosen is None:
-            print(f"no candidate verified: {a.write} not written")
-            return 1
-        unmet = [k for k, v in gait_a_checks(chosen["features"]).items() if not v]
-        which = "--set" if a.set is not None else f"seed {a.seed} candidate {chosen['index']}"
-        what = (f"calibrated: scripts/calibrate.py {which}, N = {a.nodes}, gait A at {a.speed} m/s "
-                + (f"(targets not met: {', '.join(unmet)})" if unmet else "(every target met)"))
-        src = {k: f"{what}; range: {RANGE_SOURCE.get(k, 'total mass kept: the trunk absorbs the legs')}"
-               for k in chosen["changes"]}
-        write_variant(base, chosen["changes"], a.write, source=src, name=a.name, header=header(base, what, argv))
-        print(f"wrote {a.write} and its URDF: the {'candidate meeting every target' if best_cand else 'closest candidate'}"
-              + (f"; targets not met: {', '.join(unmet)}" if unmet else ""))
+        return _write(a, argv, base, best_cand or best, best_cand is not None)
     return 0
 
 

@@ -78,6 +78,42 @@ def scan(a, base, make, out, f0) -> int:
     return 0
 
 
+def _resolve(a, base, make, schedule, out, f0, chosen, rows: list[dict]) -> None:
+    """Re-solve at p (1 +- frac) for the --resolve parameters of largest relative sensitivity, warm from the
+    base optimum; their J, T and step go into ``rows``."""
+    top = sorted(rows, key=lambda r: -abs(r["relative"]))[:a.resolve]
+    if top:
+        print(f"\nre-solved at p (1 +- {a.frac:g}), warm-started from the base optimum:")
+        print(f"  base {'':<31s} {f0.line()}")
+    with tempfile.TemporaryDirectory() as d:
+        for r in top:
+            par = next(p for p in chosen if p.name == r["parameter"])
+            for sign in (-1.0, 1.0):
+                v = r["value"] * (1 + sign * a.frac) if r["value"] != 0 else sign * a.frac
+                try:
+                    b = variant_biped(base, par.changes(v), d, tag=f"r{len(rows)}")
+                except InputError as e:
+                    print(f"  {par.name} = {v:.4g}: {e}")
+                    continue
+                o = solve_gait(make(b), schedule, guess=out)
+                f = GaitFeatures.of(o)
+                print(f"  {par.name + ' = ' + format(v, '.4g'):<36s} {f.line()}", flush=True)
+                r[f"J_{'minus' if sign < 0 else 'plus'}"] = f.J
+                r[f"T_{'minus' if sign < 0 else 'plus'}"] = f.T
+                r[f"step_{'minus' if sign < 0 else 'plus'}"] = f.step
+
+
+def _write_csv(path, rows: list[dict]) -> None:
+    keys = ["parameter", "value", "unit", "dJdp", "relative", "J_minus", "J_plus", "T_minus", "T_plus",
+            "step_minus", "step_plus"]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, keys, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
+    print(f"wrote {path}")
+
+
 def run(a) -> int:
     base = a.robot
     biped = load_biped(base)
@@ -124,35 +160,9 @@ def run(a) -> int:
         rows.append({"parameter": par.name, "value": p, "unit": par.unit, "dJdp": d, "relative": rel})
         print(f"{par.name:<36s} {p:9.4g} {par.unit:<6s} {d:12.4g} {rel:12.4f}", flush=True)
 
-    top = sorted(rows, key=lambda r: -abs(r["relative"]))[:a.resolve]
-    if top:
-        print(f"\nre-solved at p (1 +- {a.frac:g}), warm-started from the base optimum:")
-        print(f"  base {'':<31s} {f0.line()}")
-    with tempfile.TemporaryDirectory() as d:
-        for r in top:
-            par = next(p for p in chosen if p.name == r["parameter"])
-            for sign in (-1.0, 1.0):
-                v = r["value"] * (1 + sign * a.frac) if r["value"] != 0 else sign * a.frac
-                try:
-                    b = variant_biped(base, par.changes(v), d, tag=f"r{len(rows)}")
-                except InputError as e:
-                    print(f"  {par.name} = {v:.4g}: {e}")
-                    continue
-                o = solve_gait(make(b), schedule, guess=out)
-                f = GaitFeatures.of(o)
-                print(f"  {par.name + ' = ' + format(v, '.4g'):<36s} {f.line()}", flush=True)
-                r[f"J_{'minus' if sign < 0 else 'plus'}"] = f.J
-                r[f"T_{'minus' if sign < 0 else 'plus'}"] = f.T
-                r[f"step_{'minus' if sign < 0 else 'plus'}"] = f.step
+    _resolve(a, base, make, schedule, out, f0, chosen, rows)
     if a.csv:
-        keys = ["parameter", "value", "unit", "dJdp", "relative", "J_minus", "J_plus", "T_minus", "T_plus",
-                "step_minus", "step_plus"]
-        buf = io.StringIO()
-        w = csv.DictWriter(buf, keys, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-        atomic_write_text(a.csv, buf.getvalue())
-        print(f"wrote {a.csv}")
+        _write_csv(a.csv, rows)
     return 0
 
 

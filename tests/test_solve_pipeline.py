@@ -10,7 +10,7 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_GRADE, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
                                     default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
 from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Solve
@@ -50,12 +50,14 @@ def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_
         assert retime == Retime(rise)
         # the coarse mesh, then local refinements where the verification fails (not the uniform N = 20)
         assert isinstance(refined, RefineOnFailure) and (refined.times, refined.strategy) == (TOE_REFINES, "local")
-        assert [(st.method.nodes, st.start) for st in refined.step.steps] == [(10, StartKind.OTHER_GAIT)]
+        assert [(st.method.nodes, st.method.grade, st.start) for st in refined.step.steps] == [
+            (10, TOE_GRADE, StartKind.OTHER_GAIT)]  # graded: heel-off and the impact on short intervals
     assert TOE_RISES[1].angle > 0.5 > TOE_RISES[0].angle  # the paper's long rotation (30 deg) beside the short one
     q = default_pipeline(free, Schedule(nodes=20, refine=0))
     assert isinstance(q, FromGait) and q.related is with_impact and q.transform is same_motion
     assert q.pipeline == default_pipeline(with_impact(free), Schedule(nodes=10, refine=0))
-    assert isinstance(q.then, RefineOnFailure) and [s.method.nodes for s in q.then.step.steps] == [10]
+    assert isinstance(q.then, RefineOnFailure) and [(s.method.nodes, s.method.grade) for s in q.then.step.steps] == [
+        (10, TOE_GRADE)]
     flat_free = gait_a(1.0, impactless=True, biped=a.biped, dyn=a.dyn)
     assert [s.method.nodes for s in default_pipeline(flat_free, Schedule(nodes=20, refine=0)).then.steps] == [10, 20]
 

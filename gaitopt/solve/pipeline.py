@@ -144,19 +144,28 @@ FINE_MAX_ITER = 600
 #: verify in 104 s (README "Speed")
 TOE_REFINES = 3
 
+#: a toe gait's coarse mesh is graded (each phase's end intervals 1/2 and 1/4 of the others, at least this
+#: grade): heel-off and the impact are where its motion changes fastest. Gait B at 1 m/s on the
+#: calibrated robot, from the committed gait A: uniform (flat 10, toe 10), 82 s, J 1782.3 (the 5.2 deg
+#: rotation kept; the 45 deg branch verified at J 1799.5); graded, 63 s, J 1747.4 (the 45 deg rotation,
+#: verified after two local refinements; the short branch verified at once at J 1773.2)
+TOE_GRADE = 2
+
 
 def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False,
                       toe: bool = False):
     """dt at the coarse mesh from the previous optimum, then at the schedule's mesh if finer (mesh
     continuation: a large change of the motion is made where the NLP is small); ``cap``: the fine stage
     at most FINE_MAX_ITER iterations. ``toe`` (a gait with a toe phase): the coarse optimum refined
-    locally where it fails its verification (:data:`TOE_REFINES`) in place of the fine mesh."""
+    locally where it fails its verification (:data:`TOE_REFINES`) in place of the fine mesh, on a graded
+    coarse mesh (:data:`TOE_GRADE`)."""
     if schedule.method == "spline":
         return Sequence((Solve(schedule.final(), start),))
     coarse = coarse_nodes(schedule.nodes) if coarse is None else min(coarse, schedule.nodes)
-    steps = [Solve(schedule.dt(coarse), start)]
     if toe:
-        return RefineOnFailure(Sequence(tuple(steps)), TOE_REFINES, "local")
+        graded = MethodSpec("dt", coarse, max(schedule.grade, TOE_GRADE))
+        return RefineOnFailure(Sequence((Solve(graded, start),)), TOE_REFINES, "local")
+    steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
         steps.append(Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
     return Sequence(tuple(steps))
@@ -254,4 +263,4 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
 
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
-           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES"]
+           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE"]

@@ -10,10 +10,10 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_GRADE, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
                                     default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
-from gaitopt.solve.steps import FromGait, MultiStart, RefineOnFailure, Retime, Solve
+from gaitopt.solve.steps import FirstUsable, FromGait, MultiStart, RefineOnFailure, Retime, Solve, converged
 from gaitopt.transcription.methods import MethodSpec
 
 
@@ -46,18 +46,24 @@ def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_
     assert p.pipeline == default_pipeline(a, Schedule(nodes=10, refine=0))  # gait A on the coarse mesh
     assert isinstance(p.then, MultiStart)
     for branch, rise in zip(p.then.branches, TOE_RISES):
-        retime, refined = branch.steps
+        retime, first = branch.steps
         assert retime == Retime(rise)
-        # the coarse mesh, then local refinements where the verification fails (not the uniform N = 20)
-        assert isinstance(refined, RefineOnFailure) and (refined.times, refined.strategy) == (TOE_REFINES, "local")
-        assert [(st.method.nodes, st.method.grade, st.start) for st in refined.step.steps] == [
-            (10, TOE_GRADE, StartKind.OTHER_GAIT)]  # graded: heel-off and the impact on short intervals
+        # the coarse mesh graded (heel-off and the impact on short intervals), at most TOE_GRADED_MAX_ITER
+        # iterations, else the uniform coarse mesh; each refined locally where the verification fails
+        # (not the uniform N = 20)
+        assert isinstance(first, FirstUsable) and first.accept is converged
+        for refined, grade, cap in zip(first.branches, (TOE_GRADE, 0), (TOE_GRADED_MAX_ITER, None)):
+            assert isinstance(refined, RefineOnFailure) and (refined.times, refined.strategy) == (TOE_REFINES, "local")
+            [st] = refined.step.steps
+            assert (st.method.nodes, st.method.grade, st.start) == (10, grade, StartKind.OTHER_GAIT)
+            assert dict(st.ipopt).get("ipopt.max_iter") == cap
     assert TOE_RISES[1].angle > 0.5 > TOE_RISES[0].angle  # the paper's long rotation (30 deg) beside the short one
     q = default_pipeline(free, Schedule(nodes=20, refine=0))
     assert isinstance(q, FromGait) and q.related is with_impact and q.transform is same_motion
     assert q.pipeline == default_pipeline(with_impact(free), Schedule(nodes=10, refine=0))
-    assert isinstance(q.then, RefineOnFailure) and [(s.method.nodes, s.method.grade) for s in q.then.step.steps] == [
-        (10, TOE_GRADE)]
+    assert isinstance(q.then, FirstUsable)
+    assert [[(s.method.nodes, s.method.grade) for s in b.step.steps] for b in q.then.branches] == [
+        [(10, TOE_GRADE)], [(10, 0)]]
     flat_free = gait_a(1.0, impactless=True, biped=a.biped, dyn=a.dyn)
     assert [s.method.nodes for s in default_pipeline(flat_free, Schedule(nodes=20, refine=0)).then.steps] == [10, 20]
 
@@ -70,7 +76,7 @@ def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):
     retime = default_pipeline(b, Schedule(refine=0), flat)
     assert isinstance(retime, MultiStart)
     assert [br.steps[0] for br in retime.branches] == [Retime(r) for r in TOE_RISES]
-    assert retime.branches[0].steps[1].step.steps[0].start is StartKind.OTHER_GAIT
+    assert all(b.step.steps[0].start is StartKind.OTHER_GAIT for b in retime.branches[0].steps[1].branches)
     assert default_pipeline(a, Schedule(refine=0), flat) == Solve(MethodSpec("dt", 20), StartKind.GUESS)
 
 

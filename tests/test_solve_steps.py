@@ -10,7 +10,7 @@ import pytest
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import Status
 from gaitopt.solve.stage import SolveContext
-from gaitopt.solve.steps import FirstUsable, FromGait, MultiStart, Retime, Sequence, WhenUsable, usable
+from gaitopt.solve.steps import FirstUsable, FromGait, MultiStart, Retime, Sequence, WhenUsable, converged, usable
 
 
 @dataclass
@@ -97,6 +97,16 @@ def test_when_usable_falls_back_and_multistart_skips_a_skipped_branch():
 def test_first_usable_stops_at_the_first_usable_branch():
     out = FirstUsable((Fake("a", converged=False, violation=1.0), Fake("b"), Fake("c"))).run("P", None, CTX)
     assert names(out) == ["a", "b"]
+
+
+def test_first_usable_with_converged_passes_over_a_nearly_feasible_stop():
+    """A stop at the iteration cap with every constraint nearly satisfied is usable as a warm start, but
+    ``accept=converged`` asks for Ipopt's convergence: the next branch runs (a toe gait's graded mesh,
+    then the uniform one)."""
+    capped = Fake("graded", converged=False, violation=1e-6)
+    assert usable(capped.run("P", None, CTX))
+    assert names(FirstUsable((capped, Fake("uniform"))).run("P", None, CTX)) == ["graded"]
+    assert names(FirstUsable((capped, Fake("uniform")), accept=converged).run("P", None, CTX)) == ["graded", "uniform"]
 
 
 def test_from_gait_solves_the_related_problem_first_and_hands_its_optimum_over():

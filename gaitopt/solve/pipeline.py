@@ -21,12 +21,14 @@ from gaitopt.errors import InputError
 from gaitopt.solve.outcome import Outcome, StartKind
 from gaitopt.solve.stage import SolveContext
 from gaitopt.solve.steps import (
+    FirstUsable,
     FromGait,
     MultiStart,
     RefineOnFailure,
     Retime,
     Sequence,
     Solve,
+    converged,
 )
 from gaitopt.solve.warm import WarmStart, retimed
 from gaitopt.transcription.mesh import MAX_GRADE, MAX_INTERVALS
@@ -144,12 +146,17 @@ FINE_MAX_ITER = 600
 #: verify in 104 s (README "Speed")
 TOE_REFINES = 3
 
-#: a toe gait's coarse mesh is graded (each phase's end intervals 1/2 and 1/4 of the others, at least this
-#: grade): heel-off and the impact are where its motion changes fastest. Gait B at 1 m/s on the
-#: calibrated robot, from the committed gait A: uniform (flat 10, toe 10), 82 s, J 1782.3 (the 5.2 deg
+#: a toe gait's coarse mesh is graded first (each phase's end intervals 1/2 and 1/4 of the others, at
+#: least this grade): heel-off and the impact are where its motion changes fastest. Gait B at 1 m/s on
+#: the calibrated robot, from the committed gait A: uniform (flat 10, toe 10), 82 s, J 1782.3 (the 5.2 deg
 #: rotation kept; the 45 deg branch verified at J 1799.5); graded, 63 s, J 1747.4 (the 45 deg rotation,
 #: verified after two local refinements; the short branch verified at once at J 1773.2)
 TOE_GRADE = 2
+#: ... at most this many iterations; if it has not converged, the uniform coarse mesh instead. The graded
+#: stages converged in 92-305 iterations (gait B and impactless B, both Hydroids, 1 m/s); on the G1 at
+#: 0.5 m/s both branches were still crawling at 500 (the barrier at 1e-6, primal infeasibility 1e-3),
+#: where the uniform mesh verifies
+TOE_GRADED_MAX_ITER = 400
 
 
 def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False,
@@ -158,13 +165,17 @@ def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None =
     continuation: a large change of the motion is made where the NLP is small); ``cap``: the fine stage
     at most FINE_MAX_ITER iterations. ``toe`` (a gait with a toe phase): the coarse optimum refined
     locally where it fails its verification (:data:`TOE_REFINES`) in place of the fine mesh, on a graded
-    coarse mesh (:data:`TOE_GRADE`)."""
+    coarse mesh (:data:`TOE_GRADE`), or on the uniform one if that did not converge
+    (:data:`TOE_GRADED_MAX_ITER`)."""
     if schedule.method == "spline":
         return Sequence((Solve(schedule.final(), start),))
     coarse = coarse_nodes(schedule.nodes) if coarse is None else min(coarse, schedule.nodes)
     if toe:
-        graded = MethodSpec("dt", coarse, max(schedule.grade, TOE_GRADE))
-        return RefineOnFailure(Sequence((Solve(graded, start),)), TOE_REFINES, "local")
+        graded = Solve(MethodSpec("dt", coarse, max(schedule.grade, TOE_GRADE)), start,
+                       ipopt=(("ipopt.max_iter", TOE_GRADED_MAX_ITER),))
+        uniform = Solve(schedule.dt(coarse), start)
+        return FirstUsable(tuple(RefineOnFailure(Sequence((st,)), TOE_REFINES, "local") for st in (graded, uniform)),
+                           accept=converged)
     steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
         steps.append(Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
@@ -263,4 +274,5 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
 
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
-           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE"]
+           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE",
+           "TOE_GRADED_MAX_ITER"]

@@ -47,6 +47,11 @@ class Step(Protocol):
 WARM_VIOLATION = 1e-4
 
 
+def converged(outcome) -> bool:
+    """An outcome whose last NLP converged (Ipopt's success), verified or not."""
+    return bool(outcome.final.result.success)
+
+
 def usable(outcome) -> bool:
     """An outcome to warm-start from: converged, or stopped with every constraint nearly satisfied."""
     r = outcome.final.result
@@ -148,17 +153,20 @@ class MultiStart:
 
 @dataclass(frozen=True)
 class FirstUsable:
-    """The branches in order until one gives an outcome usable as a warm start (:func:`usable`); the
-    tried branches' stages come first in its history. If none is usable, the last one's outcome."""
+    """The branches in order until one gives an outcome that ``accept`` takes (default :func:`usable`: usable
+    as a warm start); the tried branches' stages come first in its history. If none is taken, the last
+    one's outcome."""
 
     branches: tuple
+    accept: Callable = field(default=None)
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
         tried: list = []
         out = None
+        accept = self.accept or usable
         for b in self.branches:
             out = b.run(problem, previous, ctx)
-            if usable(out):
+            if accept(out):
                 break
             tried += _branch_stages(out, previous)
         out.stages = list(previous.stages if previous is not None else []) + tried + _branch_stages(out, previous)
@@ -236,4 +244,4 @@ class FromGait:
 
 
 __all__ = ["Solve", "Sequence", "MultiStart", "FirstUsable", "WhenUsable", "RefineOnFailure", "Retime", "FromGait",
-           "FirstGuess", "usable", "WARM_VIOLATION"]
+           "FirstGuess", "usable", "converged", "WARM_VIOLATION"]

@@ -55,7 +55,7 @@ def common(s, a, b):
 
 
 @pytest.mark.xfail(strict=True, reason="does not hold on the calibrated robot in this reduced sweep (N = 8, one start, "
-                   "at c6b88bb): at 0.4 m/s J_A = 2113.7 > J_B = 2000.1 (the bent stance knee's holding torque costs "
+                   "at 258f80e): at 0.4 m/s J_A = 2113.7 > J_B = 2000.1 (the bent stance knee's holding torque costs "
                    "more per metre at low speed: J_A 2032.4 at 0.8 m/s)")
 def test_a_is_cheaper_at_the_lowest_speed(sweep):
     v, ja, jb = common(sweep, "A", "B")
@@ -64,9 +64,9 @@ def test_a_is_cheaper_at_the_lowest_speed(sweep):
 
 
 @pytest.mark.xfail(strict=True, reason="not measurable on the calibrated robot in this reduced sweep (N = 8, one start, "
-                   "at c6b88bb): A and B verified only at 0.4 and 0.8 m/s (above, Ipopt converged and the fine-grid "
-                   "verification failed: A on the swing clearance and the ZMP, B's 45 deg rotation on the toe's "
-                   "drift, which --refine 0 leaves unrefined; or 300 iterations were not enough at 2.4)")
+                   "at 258f80e): A verified at 0.4 and 0.8 m/s, B at 0.4 only (above, Ipopt converged and the fine-grid "
+                   "verification failed: A on the swing clearance and the ZMP; B, continued from the committed 45 deg "
+                   "rotation, on the toe's drift, which --refine 0 leaves unrefined; at 2.4 A did not converge)")
 def test_b_is_cheaper_from_1_m_s_up_with_one_crossing(sweep):
     import numpy as np
 
@@ -79,15 +79,15 @@ def test_b_is_cheaper_from_1_m_s_up_with_one_crossing(sweep):
 
 
 @pytest.mark.xfail(strict=True, reason="does not hold in this reduced sweep (N = 8, 300 iterations, one start): "
-                   "on the calibrated robot at c6b88bb A and B were both verified up to 0.8 m/s and failed at 1.2 "
+                   "on the calibrated robot at 258f80e A was verified up to 0.8 m/s and B at 0.4 only "
                    "(the anthropometric robot, a914e3b: v_max A = 1.4, B = 1.2 m/s)")
 def test_b_reaches_a_higher_maximum_speed(sweep):
     a, b = sweep["A"]["v_max"], sweep["B"]["v_max"]
     assert a is not None and b is not None and b > a, f"v_max A = {a}, B = {b} m/s"
 
 
-@pytest.mark.xfail(strict=True, reason="not shown in this reduced sweep: on the calibrated robot (c6b88bb, N = 8) impactless B "
-                   "verified only at 1.2 m/s (J 2469.6), where B did not (the committed optimum at 1 m/s, c6b88bb, costs 1.30x the committed gait B; "
+@pytest.mark.xfail(strict=True, reason="not shown in this reduced sweep: on the calibrated robot (258f80e, N = 8) impactless B "
+                   "verified only at 1.2 m/s (J 2469.6), where B did not (the committed optimum at 1 m/s, 258f80e, costs 1.29x the committed gait B; "
                    "on the anthropometric robot it was 2.5x)")
 def test_impactless_b_costs_little_more_than_b_below_1_9(sweep):
     v, jb, ji = common(sweep, "B", "B-impactless")

@@ -119,6 +119,17 @@ def claims(rows: list[dict]) -> list[Claim]:
     return out
 
 
+def impactless_ratios(rows: list[dict]) -> list[tuple[float, float, float, float]]:
+    """(speed m/s, J_B, J_Bi, J_Bi / J_B) at every speed where both B and impactless B have a verified
+    optimum, in speed order (empty if either gait is missing)."""
+    data = series(rows)
+    B, Bi = data.get("B"), data.get("B-impactless")
+    if not (B and Bi):
+        return []
+    v, jb, ji = _common(B, Bi)
+    return [(float(x), float(b), float(i), float(i / b)) for x, b, i in zip(v, jb, ji)]
+
+
 def render(rows: list[dict], source: str) -> str:
     from gaitopt import __version__
     from gaitopt.provenance import git_commit
@@ -139,6 +150,11 @@ def render(rows: list[dict], source: str) -> str:
         above = [v for v in s["failed"] if s["v_max"] is not None and v > s["v_max"]]
         lines.append(f"- {g}: {s['v_max']} m/s" + (f" (lowest failed above: {min(above)} m/s)" if above
                                                     else " (no failed point above: a lower bound)"))
+    ratios = impactless_ratios(rows)
+    if ratios:
+        lines += ["", "Impactless B against B at each common verified speed:", "",
+                  "| m/s | J_B | J_B impactless | ratio |", "| --- | --- | --- | --- |"]
+        lines += [f"| {v:.2f} | {jb:.1f} | {ji:.1f} | {r:.3f} |" for v, jb, ji, r in ratios]
     return "\n".join(lines) + "\n"
 
 
@@ -149,4 +165,4 @@ def write_report(csv_path, out_path):
     return atomic_write_text(out_path, render(rows, str(csv_path)))
 
 
-__all__ = ["Claim", "claims", "render", "write_report", "crossing"]
+__all__ = ["Claim", "claims", "render", "write_report", "crossing", "impactless_ratios"]

@@ -158,7 +158,7 @@ class FirstUsable:
     one's outcome."""
 
     branches: tuple
-    accept: Callable = field(default=None)
+    accept: Callable | None = field(default=None)
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
         tried: list = []

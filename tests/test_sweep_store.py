@@ -7,6 +7,7 @@ import pytest
 
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import select_best
+from gaitopt.sweep.figures import series
 from gaitopt.sweep.report import claims, impactless_ratios, render
 from gaitopt.sweep.store import COLUMNS, SweepStore, read_csv
 from gaitopt.sweep.tasks import StartResult
@@ -97,7 +98,7 @@ def test_claims_on_a_synthetic_sweep(tmp_path):
     text = render(read_csv(synthetic(tmp_path)), "sweep.csv")
     assert "| crossing |" in text and "commit" in text and "- A: 1.2 m/s (lowest failed above: 1.3 m/s)" in text
     # impactless B against B at every common speed: 1.03 by construction, 0.2 to 2.0 m/s
-    ratios = impactless_ratios(read_csv(synthetic(tmp_path)))
+    ratios = impactless_ratios(series(read_csv(synthetic(tmp_path))))
     assert [round(v, 4) for v, *_ in ratios] == [round(0.1 * i, 4) for i in range(2, 21)]
     assert all(r == pytest.approx(1.03, rel=1e-9) and ji == pytest.approx(1.03 * jb) for _, jb, ji, r in ratios)
     assert "| 1.00 | 124.0 | 127.7 | 1.030 |" in text

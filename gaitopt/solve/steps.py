@@ -158,15 +158,14 @@ class FirstUsable:
     one's outcome."""
 
     branches: tuple
-    accept: Callable | None = field(default=None)
+    accept: Callable = usable
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
         tried: list = []
         out = None
-        accept = self.accept or usable
         for b in self.branches:
             out = b.run(problem, previous, ctx)
-            if accept(out):
+            if self.accept(out):
                 break
             tried += _branch_stages(out, previous)
         out.stages = list(previous.stages if previous is not None else []) + tried + _branch_stages(out, previous)

@@ -119,10 +119,9 @@ def claims(rows: list[dict]) -> list[Claim]:
     return out
 
 
-def impactless_ratios(rows: list[dict]) -> list[tuple[float, float, float, float]]:
+def impactless_ratios(data: dict) -> list[tuple[float, float, float, float]]:
     """(speed m/s, J_B, J_Bi, J_Bi / J_B) at every speed where both B and impactless B have a verified
-    optimum, in speed order (empty if either gait is missing)."""
-    data = series(rows)
+    optimum, in speed order (empty if either gait is missing); ``data``: a sweep's :func:`series`."""
     B, Bi = data.get("B"), data.get("B-impactless")
     if not (B and Bi):
         return []
@@ -150,7 +149,7 @@ def render(rows: list[dict], source: str) -> str:
         above = [v for v in s["failed"] if s["v_max"] is not None and v > s["v_max"]]
         lines.append(f"- {g}: {s['v_max']} m/s" + (f" (lowest failed above: {min(above)} m/s)" if above
                                                     else " (no failed point above: a lower bound)"))
-    ratios = impactless_ratios(rows)
+    ratios = impactless_ratios(data)
     if ratios:
         lines += ["", "Impactless B against B at each common verified speed:", "",
                   "| m/s | J_B | J_B impactless | ratio |", "| --- | --- | --- | --- |"]

@@ -185,7 +185,6 @@ class HermiteSimpson:
             r = slice(0 if ph.toe_free else 1, nq)  # the toe angle too where it moves
             h = self._h(var[f"{ph.name}.T"], f, nq - r.start)
             lo, hi = np.tile(lim.lower[r, None], N), np.tile(lim.upper[r, None], N)
-            vm = np.tile(lim.velocity[r, None], N)
             lo_in = lo.copy()
             if ph.toe_free and ph is not problem.phases[0]:
                 lo_in[0, 0] = -np.inf  # q0 + h/3 v0 = 0 at heel-off, identically (see heel_off_rows)
@@ -199,7 +198,7 @@ class HermiteSimpson:
                 out.append((f"{ph.name}.hull_v_toe", ca.vec(v0), -vm0, vm0, vm0))
             else:
                 va = r
-            hh = self._h(var[f"{ph.name}.T"], f, nq - va.start)
+            hh = h if va == r else self._h(var[f"{ph.name}.T"], f, nq - va.start)
             vmv = np.tile(lim.velocity[va, None], N)
             out.append((f"{ph.name}.hull_v", ca.vec(v[va, k] + hh / 2 * a[va, k]), -vmv.ravel("F"), vmv.ravel("F"),
                         vmv.ravel("F")))

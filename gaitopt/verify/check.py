@@ -112,8 +112,8 @@ def verify(problem, trajectory, V_plus=None, impulse=None, factor: int = 4, tole
         if term.name in violations and getattr(term, "verify_tolerance", None) is not None:
             violations[term.name].tolerance = float(term.verify_tolerance)
     violations.update(_drift_violations(ctx, trajectory))
-    # the largest violation among the pass criteria (a term reported only, tolerance inf, is left out)
-    max_violation = max([v_.value for v_ in violations.values() if v_.tolerance != math.inf], default=0.0)
+    # the largest violation among the pass criteria (a term reported only is left out)
+    max_violation = max([v_.value for v_ in violations.values() if not v_.reported_only], default=0.0)
 
     # --- integrals and gait figures -----------------------------------------------------------------
     mg = biped.mass * biped.gravity

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,6 +27,11 @@ class Violation:
     scale_note: str
     #: the term's own pass threshold (scaled units), if it states one; else the report's tolerance
     tolerance: float | None = None
+
+    @property
+    def reported_only(self) -> bool:
+        """The term states no pass threshold (tolerance inf): its value is reported, never fails."""
+        return self.tolerance == math.inf
 
     def passes(self, default: float) -> bool:
         return bool(self.value <= (default if self.tolerance is None else self.tolerance))
@@ -109,7 +116,7 @@ class VerificationReport:
         w = max([len(n) for n in self.violations] + [17])
         for n, v in self.violations.items():
             flag = "ok  " if v.passes(self.tolerance) else "FAIL"
-            own = ("" if v.tolerance is None else ", reported (not a pass criterion)" if v.tolerance == float("inf")
+            own = ("" if v.tolerance is None else ", reported (not a pass criterion)" if v.reported_only
                    else f", its tolerance {v.tolerance:.1e}")
             lines.append(f"  {n:<{w}s} {flag} {v.value:10.3e}  at {v.where}  [{v.scale_note}{own}]")
         flag = "ok  " if self.momentum_ok() else "FAIL"

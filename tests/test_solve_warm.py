@@ -1,8 +1,9 @@
 """Warm starts (gaitopt.solve.warm): the interpolant of a saved result, the recomputed impact values,
-retiming, and a solve started from the committed gait A result of the anthropometric robot at a
-neighbouring speed (one dt stage, N = 8)."""
+retiming, a solve started from the committed gait A result of the anthropometric robot at a
+neighbouring speed (one dt stage, N = 8), and the same guess sent to worker processes."""
 
 import json
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,8 @@ import pytest
 
 from gaitopt.errors import InputError
 from gaitopt.result import ResultFile
-from gaitopt.solve.warm import from_outcome, hermite_sampler, retimed
+from gaitopt.solve.parallel import can_travel, pack, unpack
+from gaitopt.solve.warm import from_outcome, hermite_sampler, retimed, travels
 from gaitopt.transcription.blocks import IMPULSE, V_PLUS
 
 RESULT = Path(__file__).resolve().parent.parent / "results" / "hydroid-anthropometric" / "gait_A_1.00.json"
@@ -95,3 +97,45 @@ def test_solve_from_a_saved_result_at_another_speed(guess, problem):
     assert out.trajectory.T == pytest.approx(out.report.step_length / 1.05, rel=1e-6)  # d = v T
     w = from_outcome(out)
     assert w.speed == 1.05 and w.cost == out.report.cost and set(w.values) >= {V_PLUS, IMPULSE}
+    assert not travels(w) and can_travel(out)  # an outcome's interpolant is a closure: it travels as its values
+
+
+def test_a_saved_warm_start_travels_to_a_worker_as_it_is(guess):
+    """A warm start read from a file (retimed too) pickles with its samples: the copy samples the same
+    q, v, a to the last bit, and a Parcel carries it unchanged."""
+    ts = np.linspace(0.0, guess.trajectory.T, 97)
+    for g in (guess, retimed(guess, {"flat": 0.6, "toe": 0.4})):
+        assert travels(g) and can_travel(g)
+        copy = pickle.loads(pickle.dumps(g))
+        for x, y in zip(g.trajectory.sample(ts), copy.trajectory.sample(ts)):
+            np.testing.assert_array_equal(x, y)
+        assert copy.trajectory.durations == g.trajectory.durations and copy.label == g.label
+        assert unpack(pack(g), None) is g
+    assert can_travel(None) and not can_travel(object())
+
+
+def test_branches_from_a_saved_result_run_in_two_workers_as_serially(guess, problem, monkeypatch):
+    """A multi-start from a saved result (gait B from a saved gait A takes this route) runs its branches
+    in worker processes: the same NLPs from the same guess give the same optima, iteration for iteration."""
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.solve.stage import SolveContext
+    from gaitopt.solve.steps import MultiStart, Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    branches = MultiStart(tuple(Solve(MethodSpec("dt", 8), StartKind.GUESS, ipopt=(("ipopt.mu_init", mu),))
+                                for mu in (1e-4, 1e-3)))
+    from gaitopt.solve.parallel import WorkerPool
+
+    serial = solve_gait(problem, branches, guess=guess)
+    sent, original = [], WorkerPool.map_branches
+    monkeypatch.setattr(WorkerPool, "map_branches", lambda self, *a: sent.append(a[2]) or original(self, *a))
+    ctx = SolveContext(workers=2)
+    try:
+        par = solve_gait(problem, branches, guess=guess, context=ctx)
+    finally:
+        ctx.close()
+    assert sent == [guess]  # the branches went to the workers, from the file's warm start
+    assert len(par.stages) == len(serial.stages) == 2
+    assert [s.result.iterations for s in par.stages] == [s.result.iterations for s in serial.stages]
+    assert par.cost == pytest.approx(serial.cost, rel=1e-12) and par.status is serial.status

@@ -4,7 +4,8 @@ Ipopt runs: threads would not overlap).
 A worker cannot receive the problem itself (its CasADi Functions and Pinocchio models, and a user's
 lambdas, do not pickle), so it receives the problem's :class:`~gaitopt.problem.spec.GaitSpec` and
 robot file and rebuilds it (once per worker: models and NLPs are cached there), the branch (a frozen
-step), and the previous optimum as its method spec, NLP values and history. It sends back the branch's
+step), and the previous optimum as its method spec, NLP values and history, or a warm start read from
+a file as it is (its samples, :func:`~gaitopt.solve.warm.travels`). It sends back the branch's
 history, method, values and verification report; the parent rebuilds the trajectory from the values
 on its own problem, exactly. Only problems built from a spec alone run in parallel
 (:func:`portable`): a problem with a user's terms runs serially.
@@ -38,6 +39,7 @@ class Parcel:
     stages: list
     report: "VerificationReport | None" = None
     spec: object = None  #: the GaitSpec of the outcome's problem (another gait's, for a gait B branch)
+    warm: object = None  #: a WarmStart that travels as it is (read from a file), in place of the rest
 
 
 def portable(problem) -> bool:
@@ -45,12 +47,21 @@ def portable(problem) -> bool:
     return not getattr(problem, "custom", False) and getattr(problem.biped, "source", None) is not None
 
 
+def can_travel(previous) -> bool:
+    """``previous`` can be sent to a worker: None, an Outcome, or a warm start read from a file."""
+    from gaitopt.solve.warm import travels
+
+    return previous is None or isinstance(previous, Outcome) or travels(previous)
+
+
 def pack(outcome) -> Parcel | None:
-    """An Outcome (or None) as a Parcel; a WarmStart cannot travel (its sampler is a closure)."""
+    """An Outcome, a warm start that travels (:func:`can_travel`) or None, as a Parcel."""
     if outcome is None:
         return None
     if not isinstance(outcome, Outcome):
-        raise TypeError("only an Outcome (or no previous) travels to a worker")
+        if not can_travel(outcome):
+            raise TypeError("only an Outcome, a warm start read from a file, or no previous travels to a worker")
+        return Parcel(None, dict(outcome.values), list(outcome.stages), warm=outcome)
     return Parcel(outcome.method, outcome.values, list(outcome.stages), outcome.report, outcome.problem.spec)
 
 
@@ -59,6 +70,8 @@ def unpack(parcel: Parcel | None, problem):
     (another gait's optimum as a gait's start); its trajectory rebuilt from the values by its method."""
     if parcel is None:
         return None
+    if parcel.warm is not None:
+        return parcel.warm
     if parcel.spec is not None and parcel.spec != problem.spec:
         problem = parcel.spec.problem(problem.biped, problem.dyn)
     traj = parcel.method.build().trajectory(problem, parcel.values)
@@ -147,4 +160,4 @@ def stop_executor(ex) -> None:
         p.join(timeout=5)
 
 
-__all__ = ["WorkerPool", "Parcel", "pack", "unpack", "portable"]
+__all__ = ["WorkerPool", "Parcel", "pack", "unpack", "portable", "can_travel"]

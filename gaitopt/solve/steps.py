@@ -135,10 +135,9 @@ class MultiStart:
     parallel: bool = True
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
-        from gaitopt.solve.parallel import portable
+        from gaitopt.solve.parallel import can_travel, portable
 
-        if (self.parallel and ctx.workers > 1 and len(self.branches) > 1 and portable(problem)
-                and (previous is None or isinstance(previous, Outcome))):
+        if self.parallel and ctx.workers > 1 and len(self.branches) > 1 and portable(problem) and can_travel(previous):
             outs = ctx.pool().map_branches(problem, self.branches, previous, ctx)
         else:
             outs = [b.run(problem, previous, ctx) for b in self.branches]

@@ -50,18 +50,19 @@ class WarmStart:
         return tuple(self.trajectory.durations)
 
 
-def hermite_sampler(t, q, v, a):
-    """Sampler (times (n,) -> q, v, a, each (n, nq)) interpolating samples at increasing times ``t``
-    (m,), duplicates allowed (a phase junction stored twice: the later sample is used from that time
-    on); outside [t_0, t_m-1] the end samples' interpolants are extrapolated no further than the ends."""
-    t = np.asarray(t, dtype=float).ravel()
-    q, v, a = (np.asarray(x, dtype=float).reshape(len(t), -1) for x in (q, v, a))
-    keep = np.concatenate([np.diff(t) > 1e-12, [True]])  # of equal times keep the last
-    t, q, v, a = t[keep], q[keep], v[keep], a[keep]
-    if len(t) < 2:
-        raise InputError("a warm start needs at least two trajectory samples")
+@dataclass(frozen=True, eq=False)
+class HermiteSampler:
+    """Sampler (times (n,) -> q, v, a, each (n, nq)) interpolating samples at increasing times ``t`` (m,)
+    with q, v, a (m, nq); see :func:`hermite_sampler`. Plain arrays, so that a warm start read from a
+    file travels to a worker process (:mod:`gaitopt.solve.parallel`)."""
 
-    def sampler(ts):
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+    def __call__(self, ts):
+        t, q, v, a = self.t, self.q, self.v, self.a
         ts = np.clip(np.asarray(ts, dtype=float).ravel(), t[0], t[-1])
         k = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, len(t) - 2)
         h = (t[k + 1] - t[k])[:, None]
@@ -73,7 +74,24 @@ def hermite_sampler(t, q, v, a):
         as_ = (1 - s) * a[k] + s * a[k + 1]
         return qs, vs, as_
 
-    return sampler
+
+def hermite_sampler(t, q, v, a) -> HermiteSampler:
+    """Sampler (times (n,) -> q, v, a, each (n, nq)) interpolating samples at increasing times ``t``
+    (m,), duplicates allowed (a phase junction stored twice: the later sample is used from that time
+    on); outside [t_0, t_m-1] the end samples' interpolants are extrapolated no further than the ends."""
+    t = np.asarray(t, dtype=float).ravel()
+    q, v, a = (np.asarray(x, dtype=float).reshape(len(t), -1) for x in (q, v, a))
+    keep = np.concatenate([np.diff(t) > 1e-12, [True]])  # of equal times keep the last
+    t, q, v, a = t[keep], q[keep], v[keep], a[keep]
+    if len(t) < 2:
+        raise InputError("a warm start needs at least two trajectory samples")
+    return HermiteSampler(t, q, v, a)
+
+
+def travels(guess) -> bool:
+    """A warm start that can be sent to a worker process as it is: one read from a file (its sampler a
+    :class:`HermiteSampler`, possibly retimed); an Outcome's own interpolant is a closure and does not."""
+    return isinstance(guess, WarmStart) and isinstance(guess.trajectory.sampler, HermiteSampler)
 
 
 def impact_values(dyn, q_end, v_minus) -> dict:
@@ -105,4 +123,4 @@ def retimed(guess, phases: dict[str, float]) -> WarmStart:
     return WarmStart(traj, dict(g.values), list(g.stages), g.label, g.speed, g.cost, g.source)
 
 
-__all__ = ["WarmStart", "from_outcome", "retimed", "hermite_sampler", "impact_values"]
+__all__ = ["WarmStart", "HermiteSampler", "from_outcome", "retimed", "hermite_sampler", "impact_values", "travels"]

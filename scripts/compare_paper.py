@@ -4,8 +4,10 @@ table, and which of the paper's targets (gaitopt/analysis/targets.py) each robot
     python scripts/compare_paper.py [--robot LABEL=DIR ...] [--out results/fidelity/comparison.md]
 
 Each ``--robot LABEL=DIR`` names a directory holding ``gait_A_1.00.json`` and ``gait_B_1.00.json``
-(``gaitopt solve`` result files; gait B may be missing); default: ``calibrated=results`` and
-``anthropometric=results/hydroid-anthropometric``. The table is printed and, with ``--out``, written
+(``gaitopt solve`` result files; gait B may be missing); ``LABEL=DIR@spline`` reads the results of the
+paper's splines there (``gait_A_1.00_spline.json``, ``gaitopt solve --method spline``). Default: the
+calibrated robot by the splines and by dt (``calibrated spline=results@spline``, ``calibrated
+dt=results``), and ``anthropometric=results/hydroid-anthropometric``. The table is printed and, with ``--out``, written
 (atomically). Exit 2 on a missing directory or gait A file, or a result that is not verified.
 """
 
@@ -21,7 +23,7 @@ from gaitopt.io import atomic_write_text
 from gaitopt.provenance import provenance, repo_root
 from gaitopt.result import ResultFile
 
-DEFAULT = ["calibrated=results", "anthropometric=results/hydroid-anthropometric"]
+DEFAULT = ["calibrated spline=results@spline", "calibrated dt=results", "anthropometric=results/hydroid-anthropometric"]
 
 
 def _load(path: Path) -> ResultFile | None:
@@ -34,18 +36,20 @@ def _load(path: Path) -> ResultFile | None:
 
 
 def robot_results(spec: str) -> tuple[str, ResultFile, ResultFile | None, float]:
-    """(label, gait A result, gait B result or None, hip spacing m) of a ``LABEL=DIR`` item."""
+    """(label, gait A result, gait B result or None, hip spacing m) of a ``LABEL=DIR[@spline]`` item."""
     label, sep, d = spec.partition("=")
-    if not sep or not label or not d:
-        raise InputError(f"--robot expects LABEL=DIR, got {spec!r}")
+    d, at, method = d.partition("@")
+    if not sep or not label or not d or (at and method != "spline"):
+        raise InputError(f"--robot expects LABEL=DIR or LABEL=DIR@spline, got {spec!r}")
+    suffix = "_spline" if method else ""
     root = Path(d) if Path(d).is_absolute() else repo_root() / d
     if not root.is_dir():
         raise InputError(f"--robot {spec}: no directory {root}")
-    a = _load(root / "gait_A_1.00.json")
+    a = _load(root / f"gait_A_1.00{suffix}.json")
     if a is None:
-        raise InputError(f"--robot {spec}: no gait_A_1.00.json in {root}")
+        raise InputError(f"--robot {spec}: no gait_A_1.00{suffix}.json in {root}")
     spacing = a.biped().hip_spacing
-    b = _load(root / "gait_B_1.00.json")
+    b = _load(root / f"gait_B_1.00{suffix}.json")
     if b is not None and b.model.params != a.model.params:
         raise InputError(f"--robot {spec}: gait B was solved on {b.model.params}, gait A on {a.model.params}")
     return label, a, b, spacing

@@ -71,3 +71,14 @@ def test_bad_input_exits_2_with_one_line(compare, tmp_path, capsys, make, needle
 def test_label_without_directory(compare, capsys):
     assert compare.main(["--robot", "nolabel"]) == 2
     assert "LABEL=DIR" in capsys.readouterr().err
+
+
+def test_spline_results_of_a_directory(compare, tmp_path):
+    """``LABEL=DIR@spline`` reads the ``_spline`` results beside the dt ones: one column each."""
+    write(tmp_path / "gait_A_1.00.json", result(2300.0, 0.39))
+    write(tmp_path / "gait_A_1.00_spline.json", result(3300.0, 0.35))
+    out = tmp_path / "cmp.md"
+    assert compare.main(["--robot", f"sp={tmp_path}@spline", "--robot", f"dt={tmp_path}", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "| J N^2.m.s | 7090 | 3300.0 | 2300.0 |" in text
+    assert compare.main(["--robot", f"x={tmp_path}@splines"]) == 2

@@ -1,5 +1,5 @@
-"""Regression guard: every committed result re-solved on its own mesh (dt warm-started from the result itself)
-is a verified optimum and costs what results/regression.csv recorded, within 0.5 % (gaitopt.sweep.regression;
+"""Regression guard: every committed result re-solved on its own mesh (warm-started from the result itself;
+by dt, or a spline result by the splines on its grid) is a verified optimum and costs what results/regression.csv recorded, within 0.5 % (gaitopt.sweep.regression;
 regenerate the table with `python -m gaitopt.sweep.regression` when a result or the pipeline changes on
 purpose); its stored samples pass this commit's verification."""
 

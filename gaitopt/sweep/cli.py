@@ -45,6 +45,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--grade", type=str, default="0",
                    help="grade the dt meshes at each phase's ends: intervals 2^-G, ..., 1/2 of the others "
                         "(default 0: uniform)")
+    p.add_argument("--revisit", action="store_true",
+                   help="after the grid, restart every point from its neighbours' optima it did not start from "
+                        "(one more start each, the better kept; a rerun may add this to a sweep)")
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true", help="trunk roll zero at the double support")
     p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")
@@ -159,7 +162,7 @@ def config_from_args(args):
     _check_out(out)
     options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
-                       stop_after, tol, seeds, args.compile, refine, grade)
+                       stop_after, tol, seeds, args.compile, refine, grade, args.revisit)
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:

@@ -15,6 +15,13 @@ warm starts.
   midpoint (rounded to 0.1 mm/s), continuing from the current lower end, until v_bad - v_ok <= tol.
   The maximum feasible speed is the final v_ok (a lower bound; the point above it failed for every
   start tried). If the grid ends on an optimum, the maximum is at least the grid's top.
+* Revisits (``revisit=True``, ``gaitopt sweep --revisit``): continuation runs outwards from where a
+  gait starts, so a point never starts from the neighbour on its other side, and the seed's point
+  starts from no neighbour at all. After the descent, every point so far (ascending) is revisited from
+  its nearest optimum below and above it, each one it has not started from yet ("continuation:V" not in
+  its row's starts): one more start, kept if it is better (:meth:`~gaitopt.sweep.store.SweepStore.revisit`).
+  A point fails at a speed where a neighbour on each side verified: the revisit is what fills such a hole.
+  The maximum speed is not revisited from above (nothing above it verified).
 """
 
 from __future__ import annotations
@@ -29,7 +36,7 @@ from gaitopt.sweep.tasks import GAIT_VARIANTS
 @dataclass(frozen=True)
 class Request:
     speed: float  #: m/s
-    kind: str  #: "grid" | "bisection"
+    kind: str  #: "grid" | "bisection" | "revisit" (one more start of a point already solved)
     continue_from: float | None  #: speed of the same gait's optimum to warm-start from, or None
 
 
@@ -102,12 +109,22 @@ def parse_speeds(text: str) -> list[float]:
     return sorted(speeds)
 
 
-def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, start: float | None = None):
+def started_from(row) -> set[str]:
+    """The labels of the starts a point's row records (its ``starts`` column: label=status;...)."""
+    text = (row or {}).get("starts") or ""
+    return {item.rsplit("=", 1)[0] for item in text.split(";") if item}
+
+
+def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, start: float | None = None,
+              revisit: bool = False):
     """The generator described in the module docstring; its return value (StopIteration.value) is
     ``(v_max, v_fail)``: the maximum verified speed (None if none) and the lowest failed speed above it
     (None if the grid ended on an optimum). ``start`` (m/s, default the lowest speed): the grid is
     walked upwards from the first grid speed >= start, then (after the bisection) downwards from the
-    last one below it, each point continuing from the nearest optimum solved before it."""
+    last one below it, each point continuing from the nearest optimum solved before it; ``revisit``:
+    then every point is revisited from its neighbours' optima (module docstring)."""
+    from gaitopt.sweep.tasks import Start
+
     ok = lambda row: row is not None and row["status"] == "optimal"  # noqa: E731
     grid = sorted(speeds)
     start = grid[0] if start is None else min(float(start), grid[-1])
@@ -117,8 +134,9 @@ def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, sta
     def nearest(v):
         return min(solved, key=lambda s: (abs(s - v), s), default=None)
 
+    rows: dict[float, dict] = {}
     for v in up:
-        row = yield Request(v, "grid", nearest(v))
+        row = rows[v] = yield Request(v, "grid", nearest(v))
         if ok(row):
             solved.append(v)
             fails, v_ok, v_bad = 0, v, None
@@ -133,17 +151,27 @@ def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, sta
             mid = round((v_ok + v_bad) / 2, 4)
             if mid in (v_ok, v_bad):
                 break
-            row = yield Request(mid, "bisection", v_ok)
+            row = rows[mid] = yield Request(mid, "bisection", v_ok)
             if ok(row):
                 solved.append(mid)
                 v_ok = mid
             else:
                 v_bad = mid
     for v in down:
-        row = yield Request(v, "grid", nearest(v))
+        row = rows[v] = yield Request(v, "grid", nearest(v))
         if ok(row):
             solved.append(v)
             v_ok = v if v_ok is None else v_ok
+    if revisit:
+        for v in sorted(rows):
+            below = max((s for s in solved if s < v), default=None)
+            above = min((s for s in solved if s > v), default=None)
+            for u in (below, above):
+                if u is None or Start("continuation", source_speed=u).label in started_from(rows[v]):
+                    continue
+                row = rows[v] = yield Request(v, "revisit", u)
+                if ok(row) and v not in solved:
+                    solved.append(v)
     return v_ok, v_bad
 
 
@@ -166,4 +194,5 @@ def starts_for(gait: str, request: Request, k: int, cross_sources: list[str], se
     return cands[:max(1, int(k))]
 
 
-__all__ = ["MAX_SPEEDS", "MAX_STARTS", "SPEED_RESOLUTION", "STEP_FACTORS", "Request", "gait_plan", "parse_speeds", "starts_for"]
+__all__ = ["MAX_SPEEDS", "MAX_STARTS", "SPEED_RESOLUTION", "STEP_FACTORS", "Request", "gait_plan", "parse_speeds", "starts_for",
+           "started_from"]

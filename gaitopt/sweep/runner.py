@@ -25,9 +25,9 @@ from typing import TYPE_CHECKING, Generator
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import select_best
 from gaitopt.solve.parallel import stop_executor
-from gaitopt.sweep.plan import gait_plan, starts_for
+from gaitopt.sweep.plan import gait_plan, started_from, starts_for
 from gaitopt.sweep.store import SweepStore
-from gaitopt.sweep.tasks import GAIT_VARIANTS, StartResult, StartTask, run_start
+from gaitopt.sweep.tasks import GAIT_VARIANTS, Start, StartResult, StartTask, run_start
 
 if TYPE_CHECKING:
     from gaitopt.sweep.plan import Request
@@ -51,9 +51,11 @@ class SweepConfig:
     compile: bool = False  #: per-point derivatives as compiled C (about 30 s of gcc once, then cached)
     refine: int = 0  #: mesh doublings of a point whose NLP converged but whose verification failed
     grade: int = 0  #: dt meshes graded at each phase's ends (HermiteSimpson's grade)
+    revisit: bool = False  #: revisit every point from its neighbours' optima after the descent (plan.py)
 
     def settings(self) -> dict:
-        """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun)."""
+        """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun). Not ``revisit``:
+        a rerun may add the revisits to a sweep (they only add starts to its points)."""
         out = {"nodes": self.nodes, "starts": self.starts, "robot": self.robot, "options": self.options,
                "max_iter": self.max_iter, "stop_after": self.stop_after, "tol": self.tol,
                "seeds": {g: str(p) for g, p in sorted(self.seeds.items())}}
@@ -208,7 +210,7 @@ def run_sweep(cfg: SweepConfig, stream=None) -> dict:
 
 def _run(cfg: SweepConfig, store: SweepStore, executor, seed_speeds: dict, stream) -> dict:
     """Drive every gait's chain of points to its end: feed stored rows, submit starts, store results."""
-    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol, seed_speeds[g])) for g in cfg.gaits]
+    chains = [_Chain(g, gait_plan(cfg.speeds, cfg.stop_after, cfg.tol, seed_speeds[g], cfg.revisit)) for g in cfg.gaits]
     progress = Progress(len(cfg.gaits) * (len(cfg.speeds) + 4), cfg.workers, stream)
     t0 = time.perf_counter()
     futures: dict = {}  # future -> (chain, label)
@@ -236,15 +238,20 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
             if c.finished or c.inflight:
                 continue
             row = store.get(c.gait, c.request.speed)
-            if row is not None:
+            revisit = c.request.kind == "revisit"
+            again = Start("continuation", source_speed=c.request.continue_from) if revisit else None
+            if row is not None and (not revisit or again.label in started_from(row)):
                 progress.point(c.gait, c.request.speed, row, resumed=True)
                 _advance(c, row)
                 progressed = True
                 continue
-            sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
-            if sources is None:
-                continue  # waits for an earlier gait at this speed
-            c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
+            if revisit:
+                c.starts = [again]
+            else:
+                sources = _cross_sources(c, chains[:i], store, cfg.starts, c.gait in cfg.seeds)
+                if sources is None:
+                    continue  # waits for an earlier gait at this speed
+                c.starts = starts_for(c.gait, c.request, cfg.starts, sources, cfg.seeds.get(c.gait))
             for st in c.starts:
                 task = _task(cfg, c, st, store)
                 c.inflight[st.label] = None
@@ -262,8 +269,11 @@ def _collect(cfg: SweepConfig, store: SweepStore, progress: Progress, c, label: 
         return
     outcomes = [c.inflight[s.label] for s in c.starts]
     req = c.request
-    row = store.put(c.gait, req.speed, req.kind, cfg.nodes, select_best(outcomes), outcomes,
-                    {"continue_from": req.continue_from})
+    if req.kind == "revisit":
+        row = store.revisit(c.gait, req.speed, cfg.nodes, outcomes[0])
+    else:
+        row = store.put(c.gait, req.speed, req.kind, cfg.nodes, select_best(outcomes), outcomes,
+                        {"continue_from": req.continue_from})
     c.inflight = {}
     progress.point(c.gait, req.speed, row, resumed=False)
     _advance(c, row)

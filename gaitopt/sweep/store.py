@@ -28,6 +28,7 @@ import csv
 import io
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from gaitopt.errors import InputError
@@ -192,16 +193,36 @@ class SweepStore:
         except InputError as e:
             raise InputError(f"{path} is damaged ({e}); rerun the sweep to solve it again") from None
 
+    def revisit(self, gait: str, speed: float, nodes: int, new) -> dict:
+        """Add the start ``new`` (a :class:`~gaitopt.sweep.tasks.StartResult`) to a point already stored: the
+        better of its kept start and ``new`` (:func:`~gaitopt.solve.outcome.select_best`) is kept, every
+        start is recorded (the earlier ones as their records), and the row keeps its kind; return the row."""
+        import json
+
+        from gaitopt.solve.outcome import select_best
+        from gaitopt.sweep.tasks import StartResult
+
+        row = self.get(gait, speed)
+        if row is None:
+            raise RuntimeError(f"revisit of {gait} at {speed} m/s: no such point in {self.csv}")
+        path = self.out / point_name(gait, speed)
+        sweep = json.loads(path.read_text(encoding="utf-8"))["sweep"]
+        records = [RecordedStart.of(r) for r in sweep["starts"]]
+        kept_rec = next(r for r in records if r.start == sweep["start"])
+        old = StartResult(kept_rec.start, kept_rec.wall_time_s,
+                          self.load_point(row) if row["status"] != "error" else None, sweep.get("error"))
+        outcomes = [old if r is kept_rec else r for r in records] + [new]
+        extra = {k: v for k, v in sweep.items() if k not in ("gait", "kind", "start", "error", "starts")}
+        extra["revisits"] = [*extra.get("revisits", []), new.start]
+        return self.put(gait, speed, row["kind"], nodes, select_best([old, new]), outcomes, extra)
+
     def put(self, gait: str, speed: float, kind: str, nodes: int, kept, outcomes: list, extra: dict) -> dict:
         """Write the point's JSON, then the CSV with its row merged in (both atomic); return the row."""
         if self.lock.fd is None:
             raise RuntimeError(f"sweep store {self.out} is closed")
         rel = point_name(gait, speed)
         sweep = {"gait": gait, "kind": kind, "start": kept.start, "error": kept.error, **extra,
-                 "starts": [{"start": o.start, "wall_time_s": o.wall_time_s, "status": o.status,
-                             "cost": o.cost if o.result is not None else None, "error": o.error,
-                             "return_status": o.result.solver.get("return_status") if o.result is not None else None}
-                            for o in outcomes]}
+                 "starts": [_start_record(o) for o in outcomes]}
         if kept.result is not None:
             kept.result.with_sweep(sweep).save(self.out / rel)
         else:  # every start raised: a record of the point, no result (no trajectory, no robot to name)
@@ -213,6 +234,35 @@ class SweepStore:
         self.rows[(gait, speed_key(speed))] = row
         atomic_write_text(self.csv, csv_text(list(self.rows.values())))
         return row
+
+
+@dataclass(frozen=True)
+class RecordedStart:
+    """A start recorded in a point's JSON (``sweep.starts``) whose result was not kept: what a revisit
+    carries over of it (label, wall time s, status, cost, error, Ipopt's return status)."""
+
+    start: str
+    wall_time_s: float = 0.0
+    status: str = "error"
+    cost: float | None = None
+    error: str | None = None
+    return_status: str | None = None
+    result = None
+
+    @classmethod
+    def of(cls, record: dict) -> "RecordedStart":
+        return cls(str(record.get("start")), float(record.get("wall_time_s") or 0.0), str(record.get("status")),
+                   record.get("cost"), record.get("error"), record.get("return_status"))
+
+
+def _start_record(o) -> dict:
+    """A start's entry in the point's JSON (``sweep.starts``)."""
+    if isinstance(o, RecordedStart):
+        return {"start": o.start, "wall_time_s": o.wall_time_s, "status": o.status, "cost": o.cost, "error": o.error,
+                "return_status": o.return_status}
+    return {"start": o.start, "wall_time_s": o.wall_time_s, "status": o.status,
+            "cost": o.cost if o.result is not None else None, "error": o.error,
+            "return_status": o.result.solver.get("return_status") if o.result is not None else None}
 
 
 def _clip(x, n: int = 120) -> str:

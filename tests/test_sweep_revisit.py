@@ -1,0 +1,98 @@
+"""The sweep's revisits (``gaitopt sweep --revisit``; gaitopt.sweep.plan, SweepStore.revisit): every point
+restarted from the neighbours' optima it did not start from, the better kept, every start recorded; a
+rerun adds them to a sweep made without them, and ends with the CSV of a sweep made with them. No solve:
+the fake start runner of tests/sweep_fakes.py, with a cost that depends on the side it starts from."""
+
+import json
+
+import pytest
+
+from gaitopt.sweep.plan import gait_plan, started_from
+from gaitopt.sweep.store import VOLATILE, read_csv
+
+
+def replay(speeds, feasible, **kw):
+    """Drive a plan with rows that record their starts (continuation from the request's source); a
+    revisit of a point is feasible if ``feasible(speed, source)``."""
+    plan, reqs, rows = gait_plan(speeds, **kw), [], {}
+    try:
+        req = next(plan)
+        while True:
+            reqs.append(req)
+            label = f"continuation:{req.continue_from:g}" if req.continue_from is not None else "cold"
+            old = rows.get(req.speed)
+            ok = feasible(req.speed, req.continue_from) or (old is not None and old["status"] == "optimal")
+            starts = (old["starts"] + ";" if old else "") + f"{label}={'optimal' if ok else 'not_converged'}"
+            rows[req.speed] = {"status": "optimal" if ok else "not_converged", "starts": starts}
+            req = plan.send(rows[req.speed])
+    except StopIteration as stop:
+        return reqs, stop.value
+
+
+def test_revisits_start_each_point_from_the_side_it_did_not_and_fill_a_hole():
+    # 0.4 fails from 0.6 (its continuation on the way down) and verifies from 0.2 (its revisit)
+    feasible = lambda v, src: not (v == 0.4 and src == 0.6)  # noqa: E731
+    reqs, (vmax, vfail) = replay([0.2, 0.4, 0.6, 0.8, 1.0], feasible, start=0.6, revisit=True)
+    assert [(r.speed, r.continue_from) for r in reqs if r.kind == "grid"] == [
+        (0.6, None), (0.8, 0.6), (1.0, 0.8), (0.4, 0.6), (0.2, 0.6)]
+    assert [(r.speed, r.continue_from) for r in reqs if r.kind == "revisit"] == [
+        (0.4, 0.2), (0.6, 0.4), (0.6, 0.8), (0.8, 1.0)]
+    assert (vmax, vfail) == (1.0, None)
+    reqs, _ = replay([0.2, 0.4, 0.6], feasible, start=0.6)
+    assert not [r for r in reqs if r.kind == "revisit"]  # off by default
+
+
+def test_started_from_reads_the_starts_column():
+    assert started_from({"starts": "continuation:1=optimal;cold=verification_failed"}) == {"continuation:1", "cold"}
+    assert started_from({"starts": ""}) == set() and started_from(None) == set()
+
+
+def _fake_run_start(task):
+    """The fake runner's result, 20 cheaper when a point starts from a faster neighbour."""
+    import sweep_fakes
+
+    from gaitopt.sweep.tasks import StartResult
+
+    src = task.start.source_speed
+    cost = 100.0 + 10.0 * task.speed - (20.0 if src is not None and src > task.speed else 0.0)
+    return StartResult(task.start.label, 0.01, sweep_fakes.fake_result(task.gait, task.speed, "optimal", cost))
+
+
+ARGS = ["sweep", "--gaits", "A", "--speeds", "0.8,1.0,1.2", "--starts", "1", "--nodes", "6", "--workers", "1",
+        "--seed", "A={seed}"]
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    import gaitopt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "run_start", _fake_run_start)
+
+
+def _stable(path):
+    return [{k: v for k, v in r.items() if k not in VOLATILE} for r in read_csv(path)]
+
+
+def test_a_revisit_keeps_the_better_start_and_records_both(fake, tmp_path):
+    from gaitopt.cli import main
+    from gaitopt.provenance import repo_root
+
+    seed = repo_root() / "results" / "hydroid-anthropometric" / "gait_A_1.00.json"
+    args = [a.format(seed=seed) for a in ARGS]
+    assert main([*args, "--out", str(tmp_path / "plain")]) == 0
+    assert main([*args, "--revisit", "--out", str(tmp_path / "plain")]) == 0  # a rerun adds the revisits
+    assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0
+    rows = {float(r["speed"]): r for r in read_csv(tmp_path / "fresh" / "sweep.csv")}
+    # 1.0 (the seed's point) and 0.8 (continued from 1.0 on the way down) start from 1.2 and from 1.0 again:
+    # the seed's point is now 20 cheaper, kept from its revisit; both starts are in its row and JSON
+    one = rows[1.0]
+    assert one["start"] == "continuation:1.2" and float(one["cost"]) == pytest.approx(90.0)
+    assert started_from(one) == {f"seed:{seed.name}", "continuation:0.8", "continuation:1.2"}
+    sweep = json.loads((tmp_path / "fresh" / one["json"]).read_text())["sweep"]
+    assert [s["start"] for s in sweep["starts"]] == [f"seed:{seed.name}", "continuation:0.8", "continuation:1.2"]
+    assert sweep["revisits"] == ["continuation:0.8", "continuation:1.2"] and sweep["start"] == "continuation:1.2"
+    assert rows[1.2]["start"] == "continuation:1" and float(rows[1.2]["cost"]) == pytest.approx(112.0)
+    assert _stable(tmp_path / "plain" / "sweep.csv") == _stable(tmp_path / "fresh" / "sweep.csv")
+    before = (tmp_path / "fresh" / "sweep.csv").read_text()
+    assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0  # nothing left to do
+    assert (tmp_path / "fresh" / "sweep.csv").read_text() == before

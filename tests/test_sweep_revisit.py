@@ -73,14 +73,16 @@ def _stable(path):
     return [{k: v for k, v in r.items() if k not in VOLATILE} for r in read_csv(path)]
 
 
-def test_a_revisit_keeps_the_better_start_and_records_both(fake, tmp_path):
+def test_a_revisit_keeps_the_better_start_and_records_both(fake, tmp_path, capsys):
     from gaitopt.cli import main
     from gaitopt.provenance import repo_root
 
     seed = repo_root() / "results" / "hydroid-anthropometric" / "gait_A_1.00.json"
     args = [a.format(seed=seed) for a in ARGS]
     assert main([*args, "--out", str(tmp_path / "plain")]) == 0
+    capsys.readouterr()
     assert main([*args, "--revisit", "--out", str(tmp_path / "plain")]) == 0  # a rerun adds the revisits
+    assert "0 points computed (3 already done), 2 revisits, 0 not optimal" in capsys.readouterr().err
     assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0
     rows = {float(r["speed"]): r for r in read_csv(tmp_path / "fresh" / "sweep.csv")}
     # 1.0 (the seed's point) and 0.8 (continued from 1.0 on the way down) start from 1.2 and from 1.0 again:
@@ -94,5 +96,7 @@ def test_a_revisit_keeps_the_better_start_and_records_both(fake, tmp_path):
     assert rows[1.2]["start"] == "continuation:1" and float(rows[1.2]["cost"]) == pytest.approx(112.0)
     assert _stable(tmp_path / "plain" / "sweep.csv") == _stable(tmp_path / "fresh" / "sweep.csv")
     before = (tmp_path / "fresh" / "sweep.csv").read_text()
+    capsys.readouterr()
     assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0  # nothing left to do
+    assert "0 points computed (3 already done), 0 revisits" in capsys.readouterr().err
     assert (tmp_path / "fresh" / "sweep.csv").read_text() == before

@@ -146,16 +146,31 @@ def _watch_driver(driver: int) -> None:
 
 class Progress:
     """One line per finished point: points done / planned, failed, ETA (from the mean point time and
-    the points left, an upper bound on the grid plus ~4 bisection steps per gait)."""
+    the points left, an upper bound on the grid plus ~4 bisection steps per gait). A revisit (one more
+    start of a point already counted) has its own line and counts as no new point; ``failed`` is the
+    points whose row, as it stands, is not optimal."""
 
     def __init__(self, planned: int, workers: int, stream=None):
         self.planned, self.workers, self.stream = planned, max(1, workers), stream or sys.stderr
-        self.done = self.failed = self.skipped = 0
+        self.done = self.skipped = self.revisits = 0
         self.t0, self.work = time.perf_counter(), 0.0
+        self._failed: set = set()
 
-    def point(self, gait, speed, row, resumed: bool) -> None:
+    @property
+    def failed(self) -> int:
+        return len(self._failed)
+
+    def point(self, gait, speed, row, resumed: bool, revisit: bool = False, added_s: float = 0.0) -> None:
+        """``added_s``: a computed revisit's own wall time (the row's is all its starts')."""
+        key = (gait, round(float(speed), 4))
+        (self._failed.add if row["status"] != "optimal" else self._failed.discard)(key)
+        if revisit:
+            if not resumed:
+                self.revisits += 1
+                self.work += added_s
+                self._line("revisit", gait, speed, row, "")
+            return
         self.done += 1
-        self.failed += row["status"] != "optimal"
         if resumed:
             self.skipped += 1
             return
@@ -164,10 +179,13 @@ class Progress:
         elapsed = time.perf_counter() - self.t0
         left = max(self.planned - self.done, 0)
         eta = elapsed / computed * left if computed else math.nan
+        self._line(f"{self.done:3d}/~{self.planned}", gait, speed, row, f" | ETA {_hms(eta)}")
+
+    def _line(self, head, gait, speed, row, tail) -> None:
         cost = f"J={float(row['cost']):.1f}" if row["cost"] else "J=-"
-        print(f"[{self.done:3d}/~{self.planned}] {gait:<12} {speed:6.4g} m/s {row['kind']:<9} {row['status']:<19} "
-              f"{cost:<10} ({row['start']}, {float(row['wall_time_s']):.1f} s) | failed {self.failed} | "
-              f"ETA {_hms(eta)}", file=self.stream, flush=True)
+        print(f"[{head}] {gait:<12} {speed:6.4g} m/s {row['kind']:<9} {row['status']:<19} "
+              f"{cost:<10} ({row['start']}, {float(row['wall_time_s']):.1f} s) | failed {self.failed}{tail}",
+              file=self.stream, flush=True)
 
 
 def _hms(s: float) -> str:
@@ -241,7 +259,7 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
             revisit = c.request.kind == "revisit"
             again = Start("continuation", source_speed=c.request.continue_from) if revisit else None
             if row is not None and (not revisit or again.label in started_from(row)):
-                progress.point(c.gait, c.request.speed, row, resumed=True)
+                progress.point(c.gait, c.request.speed, row, resumed=True, revisit=revisit)
                 _advance(c, row)
                 progressed = True
                 continue
@@ -269,13 +287,15 @@ def _collect(cfg: SweepConfig, store: SweepStore, progress: Progress, c, label: 
         return
     outcomes = [c.inflight[s.label] for s in c.starts]
     req = c.request
-    if req.kind == "revisit":
+    revisit = req.kind == "revisit"
+    if revisit:
         row = store.revisit(c.gait, req.speed, cfg.nodes, outcomes[0])
     else:
         row = store.put(c.gait, req.speed, req.kind, cfg.nodes, select_best(outcomes), outcomes,
                         {"continue_from": req.continue_from})
     c.inflight = {}
-    progress.point(c.gait, req.speed, row, resumed=False)
+    progress.point(c.gait, req.speed, row, resumed=False, revisit=revisit,
+                   added_s=float(outcomes[0].wall_time_s or 0.0) if revisit else 0.0)
     _advance(c, row)
 
 
@@ -287,11 +307,12 @@ def _report(chains: list, progress: Progress, wall: float) -> dict:
         top = "" if s["v_fail"] is not None else " (the grid's top: a lower bound)"
         print(f"gait {g}: maximum verified speed {s['v_max']} m/s{top}; lowest failed above it: {s['v_fail']}",
               file=progress.stream)
-    print(f"sweep: {computed} points computed ({progress.skipped} already done), {progress.failed} not optimal, "
+    print(f"sweep: {computed} points computed ({progress.skipped} already done), {progress.revisits} revisits, "
+          f"{progress.failed} not optimal, "
           f"wall {wall:.1f} s, {computed / wall if wall > 0 else 0:.3f} points/s, "
           f"{progress.work:.1f} s of solves", file=progress.stream)
     return {"gaits": summary, "wall_time_s": wall, "computed": computed, "skipped": progress.skipped,
-            "work_s": progress.work}
+            "revisits": progress.revisits, "work_s": progress.work}
 
 
 def _seed_speed(path) -> float | None:

@@ -1,8 +1,8 @@
 """CI reproduction of Fig. 9 (Section V-C) from the committed sweep of the calibrated robot.
 
 ``results/sweep`` is written by the README's sweep command (gaits A, B and impactless B, 0.2-2.4 m/s,
-each gait seeded at 1 m/s from the committed results; tens of minutes on 2 cores, README "Speed
-sweeps"). Here every verified point of it is re-solved at this commit on its own mesh, warm from its own
+each gait seeded at 1 m/s from the committed results, every point revisited from its neighbours; about
+50 minutes on 2 cores, README "Speed sweeps"). Here every verified point of it is re-solved at this commit on its own mesh, warm from its own
 optimum (:func:`gaitopt.sweep.regression.resolve`, the regression guard's re-solve): it must again be a
 verified optimum, within the guard's TOLERANCE of its recorded cost. The paper's claims are then
 evaluated on the re-solved costs by the criteria of ``gaitopt report``
@@ -72,14 +72,12 @@ def test_the_re_solved_verdicts_are_the_committed_ones(verdicts):
 
 # the claims of Section V-C (gaitopt report's keys) that hold in the committed sweep, and those that do
 # not, with the committed sweep's numbers (README "Speed sweeps")
-HOLDS = ("crossing", "max_speed", "step_length")
+HOLDS = ("crossing", "max_speed", "step_length", "toe_angle")
 DOES_NOT_HOLD = {
-    "impactless": "impactless B costs 1.29-1.62x B at every common speed 0.2-1.6 m/s (+61.7 % at 0.4 m/s): "
+    "impactless": "impactless B costs 1.40-1.62x B at every common speed 0.2-1.6 m/s (+61.7 % at 0.4 m/s): "
                   "landing at rest costs more than the impact on this robot",
-    "toe_angle": "B's final toe angle correlates 0.825 with the speed: 5 deg (its lower bound) up to 0.8 m/s, 45 deg "
-                 "(its upper bound) from 1.6 m/s, and 45 deg at 1 m/s, the seed's minimum, between 10 and 27 deg at "
-                 "1.2 and 1.4 m/s",
-    "duration": "B's step duration spreads 68.7 % over 1.0-2.4 m/s (0.320 to 0.616 s): it falls with the speed",
+    "duration": "B's step duration spreads 37.6 % over 1.0-2.4 m/s (0.320 to 0.473 s): it falls with the speed "
+                "above 1.4 m/s",
 }
 
 

@@ -48,6 +48,7 @@ BAD = {
     "robot not TOML": (["--robot", "{tmp}/bad.toml"], "invalid TOML"),
     "nodes 100000": (["--nodes", "100000"], "--nodes must be 4 to 200"),
     "refine 100": (["--refine", "100"], "--refine must be 0 to 3"),
+    "method rk4": (["--method", "rk4"], "--method must be one of"),
     "out onto a file": (["--out", "{tmp}/a_file"], "not a directory"),
     "out in a missing directory": (["--out", "{tmp}/no/such/dir"], "parent directory does not exist"),
     "starts 0": (["--starts", "0"], "--starts"),

@@ -45,6 +45,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--grade", type=str, default="0",
                    help="grade the dt meshes at each phase's ends: intervals 2^-G, ..., 1/2 of the others "
                         "(default 0: uniform)")
+    p.add_argument("--method", type=str, default="dt",
+                   help="transcription of every start: dt (default) or the paper's splines (gaitopt solve --method)")
     p.add_argument("--revisit", action="store_true",
                    help="after the grid, restart every point from its neighbours' optima it did not start from "
                         "(one more start each, the better kept; a rerun may add this to a sweep)")
@@ -126,6 +128,7 @@ def config_from_args(args):
     from gaitopt.sweep.runner import SweepConfig
     from gaitopt.sweep.tasks import GAIT_VARIANTS
     from gaitopt.transcription.hermite_simpson import MAX_GRADE
+    from gaitopt.transcription.methods import METHOD_NAMES
 
     gaits = list(dict.fromkeys(args.gaits))
     bad = [g for g in gaits if g not in GAIT_VARIANTS]
@@ -139,6 +142,8 @@ def config_from_args(args):
     stop_after = _int(args.stop_after, "--stop-after", 1, MAX_SPEEDS)
     refine = _int(args.refine, "--refine", 0, MAX_REFINE)
     grade = _int(args.grade, "--grade", 0, MAX_GRADE)
+    if args.method not in METHOD_NAMES:
+        raise InputError(f"--method must be one of {', '.join(METHOD_NAMES)}, got {str(args.method)[:40]!r}")
     tol = _float(args.tol, "--tol (m/s)", 0.0)
     clearance = _float(args.clearance, "--clearance (m)", 0.0, strict=False)
     w = args.max_step_width
@@ -162,7 +167,7 @@ def config_from_args(args):
     _check_out(out)
     options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
-                       stop_after, tol, seeds, args.compile, refine, grade, args.revisit)
+                       stop_after, tol, seeds, args.compile, refine, grade, args.revisit, args.method)
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:

@@ -52,6 +52,7 @@ class SweepConfig:
     refine: int = 0  #: mesh doublings of a point whose NLP converged but whose verification failed
     grade: int = 0  #: dt meshes graded at each phase's ends (HermiteSimpson's grade)
     revisit: bool = False  #: revisit every point from its neighbours' optima after the descent (plan.py)
+    method: str = "dt"  #: transcription of every start: "dt" or "spline" (the paper's parameterisation)
 
     def settings(self) -> dict:
         """What makes two runs the same sweep (checked against OUT/sweep.json on a rerun). Not ``revisit``:
@@ -65,6 +66,8 @@ class SweepConfig:
             out["refine"] = self.refine
         if self.grade:
             out["grade"] = self.grade
+        if self.method != "dt":
+            out["method"] = self.method
         return out
 
 
@@ -368,7 +371,7 @@ def _task(cfg: SweepConfig, c: _Chain, st, store) -> StartTask:
 
         guess = ResultFile.load(st.source_file)
     return StartTask(c.gait, c.request.speed, st, cfg.nodes, cfg.robot, dict(cfg.options), cfg.max_iter, guess,
-                     cfg.compile, cfg.refine, cfg.grade)
+                     cfg.compile, cfg.refine, cfg.grade, cfg.method)
 
 
 __all__ = ["SweepConfig", "run_sweep", "make_executor"]

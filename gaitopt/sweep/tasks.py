@@ -1,11 +1,12 @@
 """One start of one sweep point, as a picklable task that a local worker process or a Dask worker runs.
 
 A sweep point is a (gait, speed); a *start* is one way into its NLP, each a pipeline of the library's
-steps (:mod:`gaitopt.solve.steps`), the same as ``gaitopt solve`` would run:
+steps (:mod:`gaitopt.solve.steps`), the same as ``gaitopt solve [--method M]`` would run:
 
 * ``cold``: :func:`~gaitopt.solve.pipeline.default_pipeline` from the inverse-kinematics first guess;
 * ``cold-step:F``: dt from a first guess whose nominal step length is F times
-  :func:`~gaitopt.transcription.guess.nominal_step`'s (coarse, then the point's mesh);
+  :func:`~gaitopt.transcription.guess.nominal_step`'s (coarse, then the point's mesh; with
+  ``--method spline`` the splines from that guess);
 * ``continuation:V``: the default pipeline warm from the same gait's optimum at speed V;
 * ``cross:G``: the default pipeline warm from gait G's optimum at the same speed (gait B from gait A's
   optimum is retimed with the heel rising, as ``gaitopt solve --guess`` does);
@@ -73,6 +74,7 @@ class StartTask:
     compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
     refine: int = 0  #: mesh refinements when the NLP converged but the verification failed
     grade: int = 0  #: dt meshes graded at each phase's ends
+    method: str = "dt"  #: "dt" or "spline" (the paper's splines on a grid of ``nodes`` intervals; no refinement)
 
 
 @dataclass
@@ -148,10 +150,12 @@ def pipeline_of(problem, task: StartTask):
     from gaitopt.solve.pipeline import Schedule, coarse_nodes, default_pipeline
     from gaitopt.solve.steps import FirstGuess, RefineOnFailure, Sequence, Solve
 
-    schedule = Schedule(nodes=task.nodes, refine=task.refine, grade=task.grade)
+    schedule = Schedule(method=task.method, nodes=task.nodes, refine=task.refine, grade=task.grade)
     k = task.start.kind
     if k == "cold":
         return default_pipeline(problem, schedule), None
+    if k == "cold-step" and task.method == "spline":
+        return Solve(schedule.final(), StartKind.FIRST_GUESS, FirstGuess(task.start.step_factor)), None
     if k == "cold-step":
         coarse = coarse_nodes(task.nodes)
         steps = [Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, FirstGuess(task.start.step_factor))]

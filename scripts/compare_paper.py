@@ -22,6 +22,7 @@ from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_text
 from gaitopt.provenance import provenance, repo_root
 from gaitopt.result import ResultFile
+from gaitopt.solve.cli import default_out
 
 DEFAULT = ["calibrated spline=results@spline", "calibrated dt=results", "anthropometric=results/hydroid-anthropometric"]
 
@@ -41,15 +42,16 @@ def robot_results(spec: str) -> tuple[str, ResultFile, ResultFile | None, float]
     d, at, method = d.partition("@")
     if not sep or not label or not d or (at and method != "spline"):
         raise InputError(f"--robot expects LABEL=DIR or LABEL=DIR@spline, got {spec!r}")
-    suffix = "_spline" if method else ""
+    method = method or "dt"
     root = Path(d) if Path(d).is_absolute() else repo_root() / d
     if not root.is_dir():
         raise InputError(f"--robot {spec}: no directory {root}")
-    a = _load(root / f"gait_A_1.00{suffix}.json")
+    name_a, name_b = (default_out(g, 1.0, method).name for g in ("A", "B"))  # gaitopt solve's file names
+    a = _load(root / name_a)
     if a is None:
-        raise InputError(f"--robot {spec}: no gait_A_1.00{suffix}.json in {root}")
+        raise InputError(f"--robot {spec}: no {name_a} in {root}")
     spacing = a.biped().hip_spacing
-    b = _load(root / f"gait_B_1.00{suffix}.json")
+    b = _load(root / name_b)
     if b is not None and b.model.params != a.model.params:
         raise InputError(f"--robot {spec}: gait B was solved on {b.model.params}, gait A on {a.model.params}")
     return label, a, b, spacing

@@ -166,7 +166,10 @@ class Progress:
     def point(self, gait, speed, row, resumed: bool, revisit: bool = False, added_s: float = 0.0) -> None:
         """``added_s``: a computed revisit's own wall time (the row's is all its starts')."""
         key = (gait, round(float(speed), 4))
-        (self._failed.add if row["status"] != "optimal" else self._failed.discard)(key)
+        if row["status"] == "optimal":
+            self._failed.discard(key)  # a revisit may have repaired it
+        else:
+            self._failed.add(key)
         if revisit:
             if not resumed:
                 self.revisits += 1

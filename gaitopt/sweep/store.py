@@ -205,12 +205,14 @@ class SweepStore:
         row = self.get(gait, speed)
         if row is None:
             raise RuntimeError(f"revisit of {gait} at {speed} m/s: no such point in {self.csv}")
-        path = self.out / point_name(gait, speed)
-        sweep = json.loads(path.read_text(encoding="utf-8"))["sweep"]
+        kept = self.load_point(row) if row["status"] != "error" else None  # an error point has no result file
+        if kept is not None:
+            sweep = kept.sweep
+        else:
+            sweep = json.loads((self.out / point_name(gait, speed)).read_text(encoding="utf-8"))["sweep"]
         records = [RecordedStart.of(r) for r in sweep["starts"]]
         kept_rec = next(r for r in records if r.start == sweep["start"])
-        old = StartResult(kept_rec.start, kept_rec.wall_time_s,
-                          self.load_point(row) if row["status"] != "error" else None, sweep.get("error"))
+        old = StartResult(kept_rec.start, kept_rec.wall_time_s, kept, sweep.get("error"))
         outcomes = [old if r is kept_rec else r for r in records] + [new]
         extra = {k: v for k, v in sweep.items() if k not in ("gait", "kind", "start", "error", "starts")}
         extra["revisits"] = [*extra.get("revisits", []), new.start]

@@ -81,8 +81,11 @@ def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):
 
 
 def test_schedule_checks_its_knobs():
+    from gaitopt.solve.refine import MAX_REFINES
+
+    Schedule(refine=MAX_REFINES)
     for bad in (dict(method="magic"), dict(nodes=3), dict(nodes=201), dict(starts=0), dict(starts=3),
-                dict(refine=4), dict(grade=5), dict(nodes=True)):
+                dict(refine=MAX_REFINES + 1), dict(refine=-1), dict(grade=5), dict(nodes=True)):
         with pytest.raises(InputError):
             Schedule(**bad)
 

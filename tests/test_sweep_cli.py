@@ -47,7 +47,7 @@ BAD = {
     "scheduler unreachable": (["--scheduler", "tcp://127.0.0.1:9"], "Dask scheduler"),
     "robot not TOML": (["--robot", "{tmp}/bad.toml"], "invalid TOML"),
     "nodes 100000": (["--nodes", "100000"], "--nodes must be 4 to 200"),
-    "refine 100": (["--refine", "100"], "--refine must be 0 to 3"),
+    "refine 100": (["--refine", "100"], "--refine must be 0 to 8"),
     "method rk4": (["--method", "rk4"], "--method must be one of"),
     "out onto a file": (["--out", "{tmp}/a_file"], "not a directory"),
     "out in a missing directory": (["--out", "{tmp}/no/such/dir"], "parent directory does not exist"),
@@ -85,13 +85,13 @@ def test_bad_input_creates_nothing(tmp_path, capsys, monkeypatch, case):
 
 
 def test_the_bounds_themselves_are_accepted(tmp_path, monkeypatch, capsys):
-    """The caps are the solve's (nodes 200, refine 3) and the plan's (1000 speeds, 8 starts)."""
+    """The caps are the solve's (nodes 200, refine 8) and the plan's (1000 speeds, 8 starts)."""
     from gaitopt.sweep.store import read_csv
 
     sweep_fakes.install(monkeypatch)
     out = tmp_path / "out"
     speeds = "1.498:2.497:0.001"  # 1000 speeds; the fake fails above 1.5 m/s: the ascent stops at 1.501
-    assert cli.main(["sweep", "--gaits", "A", "--speeds", speeds, "--nodes", "200", "--refine", "3", "--starts", "8",
+    assert cli.main(["sweep", "--gaits", "A", "--speeds", speeds, "--nodes", "200", "--refine", "8", "--starts", "8",
                      "--stop-after", "1", "--tol", "1", "--workers", "1", "--out", str(out)]) == 0
     rows = read_csv(out / "sweep.csv")
     assert [r["speed"] for r in rows] == ["1.498", "1.499", "1.5", "1.501"] and rows[-1]["status"] == "not_converged"

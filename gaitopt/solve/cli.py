@@ -14,13 +14,13 @@ from pathlib import Path
 
 from gaitopt.problem.spec import MAX_SPEED as _MAX_SPEED
 from gaitopt.problem.spec import MIN_SPEED as _MIN_SPEED
+from gaitopt.solve.refine import MAX_REFINES as MAX_REFINE  # largest --refine
 from gaitopt.transcription.mesh import MAX_INTERVALS
 
 #: largest --nodes (the mesh's limit, :data:`gaitopt.transcription.mesh.MAX_INTERVALS`): building the dt
 #: NLP of gait A took 3.5 s and 250 MB at N = 20, 5.2 s and 330 MB at N = 200 (about 0.4 MB per
 #: interval: 100,000 would need tens of GB)
 MAX_NODES = MAX_INTERVALS
-MAX_REFINE = 3  #: largest --refine
 #: bounds of a walking speed (m/s): :data:`gaitopt.problem.spec.MIN_SPEED` and ``MAX_SPEED``
 MIN_SPEED, MAX_SPEED = _MIN_SPEED, _MAX_SPEED
 

@@ -30,6 +30,7 @@ from gaitopt.solve.steps import (
     Solve,
     converged,
 )
+from gaitopt.solve.refine import MAX_REFINES
 from gaitopt.solve.warm import WarmStart, retimed
 from gaitopt.transcription.mesh import MAX_GRADE, MAX_INTERVALS
 from gaitopt.transcription.methods import METHOD_NAMES, MethodSpec
@@ -60,7 +61,7 @@ class Schedule:
     def __post_init__(self):
         if self.method not in METHOD_NAMES:
             raise InputError(f"unknown method {self.method!r} (expected one of {', '.join(METHOD_NAMES)})")
-        for name, lo, hi in (("nodes", 4, MAX_INTERVALS), ("starts", 1, 2), ("refine", 0, 3), ("grade", 0, MAX_GRADE)):
+        for name, lo, hi in (("nodes", 4, MAX_INTERVALS), ("starts", 1, 2), ("refine", 0, MAX_REFINES), ("grade", 0, MAX_GRADE)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise InputError(f"{name} must be an integer {lo} to {hi}, got {v!r}")
@@ -275,4 +276,4 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
            "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE",
-           "TOE_GRADED_MAX_ITER"]
+           "TOE_GRADED_MAX_ITER", "MAX_REFINES"]

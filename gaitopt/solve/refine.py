@@ -27,6 +27,15 @@ if TYPE_CHECKING:
 
 STRATEGIES = ("local", "double")
 
+#: the most refinements a schedule may ask for (``--refine``). Each splits only the failing intervals, so a
+#: refinement costs a few dozen iterations (30-90 on the points below). In the committed sweep at
+#: --refine 3 (as of 6d6ffdf), points between the maxima failed after their 3: gait A at 1.4 m/s
+#: (the heel's ZMP row between the points, 4.2e-4 over its tolerance at 16 intervals) and gait B at
+#: 2.0 m/s (the passive toe's drift). From those failed optima, 1 more refinement verified A at 1.4
+#: (J 3759.5, 17 intervals, 8.7 s) and 2 more verified B at 2.0 (J 2717.1, toe 23, 27.8 s), A at 1.8
+#: (J 9451.6) and impactless B at 1.8 (J 3139.7), points the sweep had reported above the maxima
+MAX_REFINES = 8
+
 
 def failing_intervals(outcome: "Outcome") -> dict[str, set[int]]:
     """phase -> the indices of its mesh intervals that hold a failing sample of a path constraint (and,
@@ -106,4 +115,4 @@ def refined_spec(outcome: "Outcome", strategy: str = "local") -> MethodSpec | No
     return None if new is None else MethodSpec("dt", outcome.method.nodes, outcome.method.grade, new)
 
 
-__all__ = ["refined_mesh", "refined_spec", "failing_intervals", "doubled_mesh", "STRATEGIES"]
+__all__ = ["MAX_REFINES", "refined_mesh", "refined_spec", "failing_intervals", "doubled_mesh", "STRATEGIES"]

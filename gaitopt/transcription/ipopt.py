@@ -10,6 +10,7 @@ violation) for the live progress line, or at nothing.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -28,6 +29,39 @@ if TYPE_CHECKING:
 #: iteration. Gait B at N = 20 otherwise crept along a flat valley for hundreds of iterations of
 #: tiny full steps (cost 459.61 -> 459.58 in iterations 540-550, dual infeasibility 8e-6 throughout).
 #: The return status says which stop it was; the verification checks feasibility independently.
+#: the threads of the OpenBLAS that CasADi's MUMPS links (the wheel's libcasadi-tp-openblas): one, unless
+#: ``OPENBLAS_NUM_THREADS`` is set. Its idle threads wait for work by spinning (system time). Gait B's
+#: toe stage from the committed gait A (calibrated robot, 1 m/s, (flat 10, toe 10) graded), in one
+#: process on 2 cores: 24.3 s of wall and 30.2 s of CPU (18.3 s system) for 185 iterations with
+#: OpenBLAS's default of a thread per core, 24.2 s and 22.5 s of CPU (1.7 s system) for 183 with one.
+#: With its two branches in two processes (``gaitopt solve --gait B --guess results/gait_A_1.00.json``),
+#: the spinning threads take the other branch's core: 152 ms per iteration against 133 in the long
+#: stage (README "Speed").
+BLAS_THREADS = 1
+
+
+@functools.cache
+def default_blas_threads() -> int | None:
+    """Give CasADi's OpenBLAS :data:`BLAS_THREADS` threads, unless ``OPENBLAS_NUM_THREADS`` is set or the
+    library is not found (another platform's wheel); returns the threads set, or None. The library is
+    loaded by the file name MUMPS links, so that this is the copy CasADi uses (pip installs the
+    library's other names as copies); numpy's own OpenBLAS is left alone."""
+    import ctypes
+    import os
+    from pathlib import Path
+
+    if os.environ.get("OPENBLAS_NUM_THREADS"):
+        return None
+    lib = Path(ca.__file__).parent / "libcasadi-tp-openblas.so.0"
+    if not lib.is_file():
+        return None
+    try:
+        ctypes.CDLL(str(lib)).openblas_set_num_threads(BLAS_THREADS)
+    except (OSError, AttributeError):
+        return None
+    return BLAS_THREADS
+
+
 ACCEPTABLE = {"ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10, "ipopt.acceptable_constr_viol_tol": 1e-8,
               "ipopt.acceptable_obj_change_tol": 1e-5}
 

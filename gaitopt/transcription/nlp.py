@@ -26,7 +26,7 @@ import numpy as np
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.transcription.blocks import IMPULSE, V_PLUS, integral_block
 from gaitopt.transcription.compiled import compile_functions
-from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay
+from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
 
 if TYPE_CHECKING:
@@ -247,6 +247,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     per-point Jacobians and Hessians as compiled C, cached; ``elastic``: the terms that say so in
     elastic mode, else every term hard)."""
     t0 = time.perf_counter()
+    default_blas_threads()  # before the first Ipopt solver loads MUMPS and its OpenBLAS
     layout = Layout()
     method.declare(problem, layout)
     elastic = _declare_common(problem, layout, elastic)

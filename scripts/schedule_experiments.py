@@ -2,13 +2,19 @@
 
     python scripts/schedule_experiments.py warm-options [--workers 2]
     python scripts/schedule_experiments.py toe-finish [--speed 1.0] [--workers 2]
+    python scripts/schedule_experiments.py newton-steps [--speed 1.0] [--workers 2]
 
 ``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
 Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
 with and without it too), on the calibrated robot at 0.6, 1.0, 1.4 m/s and the anthropometric one at
 1.0 m/s. ``toe-finish``: gait B's coarse optimum (flat 10, toe 10, from gait A) finished four ways: the
 uniform (20, 20) mesh, (20, 10) or (20, 6) then local refinements, or local refinements of the coarse
-mesh. Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
+mesh. ``newton-steps`` (issue 16, lever 3): gait A's cold stage (N = 10) and its fine stage (N = 20 from
+it), and gait B's short-rotation toe stage (graded (10, 10) from the committed gait A), each with Ipopt's
+default scaling and with the variants of :data:`NEWTON_VARIANTS`; besides the iterations, from Ipopt's own
+log: the iterations whose Hessian needed regularisation (``lg(rg)`` set: an inertia correction, each
+another factorisation), those whose primal step was cut below 0.1, the line-search trials and the
+restoration iterations. Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
 
@@ -16,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -87,10 +94,65 @@ def toe_case(job) -> dict:
             "rows": [dict(_row(finish, out, t0), stages=stages)]}
 
 
+#: Ipopt settings measured by ``newton-steps`` beside the default (gradient-based scaling of rows whose
+#: gradient exceeds 100, monotone barrier)
+NEWTON_VARIANTS = {"default": (), "no scaling": (("ipopt.nlp_scaling_method", "none"),),
+                   "scaling max gradient 10": (("ipopt.nlp_scaling_max_gradient", 10.0),),
+                   "mu adaptive": (("ipopt.mu_strategy", "adaptive"),)}
+NEWTON_STAGES = ("A cold N = 10", "A fine N = 20", "B toe (10, 10) graded")
+_ITER = re.compile(r"^\s*(\d+)(r?)\s+\S+\s+\S+\s+\S+\s+\S+\s+\S+\s+(\S+)\s+\S+\s+([0-9.eE+-]+)[a-zA-Z]?\s+(\d+)")
+
+
+def newton_counts(log: str) -> dict:
+    """From an Ipopt log (print level 5): iterations, regularised ones (lg(rg) not "-"), primal steps
+    below 0.1, line-search trials, restoration iterations."""
+    its = [m.groups() for m in map(_ITER.match, log.splitlines()) if m and m.group(1) != "0"]
+    return {"logged": len(its), "lg(rg) set": sum(rg != "-" for _, _, rg, _, _ in its),
+            "alpha_pr < 0.1": sum(float(a) < 0.1 for _, _, _, a, _ in its),
+            "ls trials": sum(int(ls) for *_, ls in its), "restoration": sum(r == "r" for _, r, *_ in its)}
+
+
+def newton_case(job) -> dict:
+    """One stage of NEWTON_STAGES under one variant of NEWTON_VARIANTS, its rows with Ipopt's counts."""
+    import tempfile
+    from pathlib import Path
+
+    from gaitopt.problem import gait_a, gait_b
+    from gaitopt.result import ResultFile
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import TOE_GRADE, TOE_RISES, solve_gait
+    from gaitopt.solve.steps import Retime, Sequence, Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    speed, stage, variant = job
+    opts = NEWTON_VARIANTS[variant]
+    with tempfile.TemporaryDirectory() as d:
+        log = Path(d) / "ipopt.log"
+        logged = opts + (("ipopt.output_file", str(log)), ("ipopt.file_print_level", 5))
+        if stage.startswith("A"):
+            problem = gait_a(speed)
+            cold_opts = (("ipopt.mu_init", 1e-2),)
+            cold = Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=cold_opts + (logged if "cold" in stage else opts))
+            guess, step = None, cold
+            if "fine" in stage:
+                guess = solve_gait(problem, cold)
+                step = Solve(MethodSpec("dt", 20), ipopt=logged + CAP)
+        else:
+            problem = gait_b(speed)
+            flat = ResultFile.load(Path(__file__).resolve().parents[1] / "results" / f"gait_A_{speed:.2f}.json")
+            guess = flat.warm_start(problem.dyn)
+            step = Sequence((Retime(TOE_RISES[0]), Solve(MethodSpec("dt", 10, TOE_GRADE), StartKind.OTHER_GAIT,
+                                                         ipopt=logged + CAP)))
+        t0 = time.perf_counter()
+        out = solve_gait(problem, step, guess=guess)
+        row = dict(_row(variant, out, t0), **newton_counts(log.read_text()))
+    return {"case": f"{stage}, {speed} m/s", "rows": [row]}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("experiment", choices=("warm-options", "toe-finish"))
-    ap.add_argument("--speed", type=float, default=1.0, help="toe-finish: the speed, m/s")
+    ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps"))
+    ap.add_argument("--speed", type=float, default=1.0, help="toe-finish, newton-steps: the speed, m/s")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     if a.workers < 1:
@@ -99,8 +161,10 @@ def main(argv=None) -> int:
     if a.experiment == "warm-options":
         fn, jobs = warm_case, [(r, s, mu) for r, s in (("calibrated", 0.6), ("calibrated", 1.0), ("calibrated", 1.4),
                                                        ("anthropometric", 1.0)) for mu in (1e-2, 1e-1)]
-    else:
+    elif a.experiment == "toe-finish":
         fn, jobs = toe_case, [(a.speed, f) for f in TOE_FINISHES]
+    else:
+        fn, jobs = newton_case, [(a.speed, st, v) for st in NEWTON_STAGES for v in NEWTON_VARIANTS]
     with ProcessPoolExecutor(a.workers) as ex:
         for res in ex.map(fn, jobs):
             print(res["case"])

@@ -3,6 +3,7 @@
     python scripts/schedule_experiments.py warm-options [--workers 2]
     python scripts/schedule_experiments.py toe-finish [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py newton-steps [--speed 1.0] [--workers 2]
+    python scripts/schedule_experiments.py cold-scaling [--workers 2]
 
 ``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
 Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
@@ -14,7 +15,9 @@ it), and gait B's short-rotation toe stage (graded (10, 10) from the committed g
 default scaling and with the variants of :data:`NEWTON_VARIANTS`; besides the iterations, from Ipopt's own
 log: the iterations whose Hessian needed regularisation (``lg(rg)`` set: an inertia correction, each
 another factorisation), those whose primal step was cut below 0.1, the line-search trials and the
-restoration iterations. Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
+restoration iterations. ``cold-scaling``: gait A's cold stage (N = 10) on the problems of ``warm-options``
+from both mu_init, with Ipopt's gradient-based scaling at its default limit (100) and at 10 (the default
+of dt's cold stages now: ``DT_COLD_START_OPTIONS``), then the fine stage from each. Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
 
@@ -149,18 +152,45 @@ def newton_case(job) -> dict:
     return {"case": f"{stage}, {speed} m/s", "rows": [row]}
 
 
+def cold_scaling_case(job) -> dict:
+    """Gait A's cold stage at scaling limit 100 (Ipopt's default) and 10, then the fine stage from each."""
+    from gaitopt.problem import gait_a
+    from gaitopt.robot.model import load_biped
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.solve.steps import Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    robot, speed, mu = job
+    problem = gait_a(speed, biped=load_biped(ROBOTS[robot]))
+    rows = []
+    for limit in (100.0, 10.0):  # the stage's own option overrides DT_COLD_START_OPTIONS
+        t0 = time.perf_counter()
+        cold = solve_gait(problem, Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS,
+                                         ipopt=(("ipopt.mu_init", mu), ("ipopt.nlp_scaling_max_gradient", limit))))
+        rows.append(_row(f"cold, scaling limit {limit:g}", cold, t0))
+        if cold.final.result.success:
+            t0 = time.perf_counter()
+            fine = solve_gait(problem, Solve(MethodSpec("dt", 20), ipopt=CAP), guess=cold)
+            rows.append(_row("  fine from it", fine, t0))
+    return {"case": f"A {robot} {speed} m/s, mu_init {mu:g}", "rows": rows}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps"))
+    ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps", "cold-scaling"))
     ap.add_argument("--speed", type=float, default=1.0, help="toe-finish, newton-steps: the speed, m/s")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     if a.workers < 1:
         print("schedule_experiments: error: --workers must be >= 1", file=sys.stderr)
         return 2
+    problems = [(r, s, mu) for r, s in (("calibrated", 0.6), ("calibrated", 1.0), ("calibrated", 1.4),
+                                        ("anthropometric", 1.0)) for mu in (1e-2, 1e-1)]
     if a.experiment == "warm-options":
-        fn, jobs = warm_case, [(r, s, mu) for r, s in (("calibrated", 0.6), ("calibrated", 1.0), ("calibrated", 1.4),
-                                                       ("anthropometric", 1.0)) for mu in (1e-2, 1e-1)]
+        fn, jobs = warm_case, problems
+    elif a.experiment == "cold-scaling":
+        fn, jobs = cold_scaling_case, problems
     elif a.experiment == "toe-finish":
         fn, jobs = toe_case, [(a.speed, f) for f in TOE_FINISHES]
     else:

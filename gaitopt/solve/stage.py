@@ -38,6 +38,14 @@ WARM_START_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bo
 #: Measured on cold gait A solves at N = 8 (5 speeds and robots, README "Speed"): with the elastic rear
 #: takeoff, 685 iterations in all against 1063 with Ipopt's default
 COLD_START_OPTIONS = {"ipopt.mu_init": 1e-2}
+#: ... and for a dt stage from the first guess, Ipopt's gradient-based scaling of every row (and the cost)
+#: whose gradient at the start exceeds 10, not 100. Measured on gait A's cold stage (N = 10, the 8
+#: problems above, each at mu_init 0.01 and 0.1; then the fine stage from it): 1219 iterations in all
+#: against 1383, fewer on 6 of the 8, the same optima, the fine stages unchanged (calibrated robot,
+#: 1 m/s: 74 and 103 iterations against 118 and 220). Not in a warm stage: the fine stage of gait A at
+#: 1 m/s took 428 iterations with it against 73 (``scripts/schedule_experiments.py cold-scaling`` and
+#: ``newton-steps``; README "Speed"). The spline method's cold stage was not measured and keeps the default.
+DT_COLD_START_OPTIONS = {"ipopt.nlp_scaling_max_gradient": 10.0}
 #: an elastic term's slack above this (scaled units) after a converged solve means the penalty was too
 #: weak there: the stage is re-solved from its optimum with the weights ELASTIC_RAISE times larger, at
 #: most ELASTIC_RAISES times (the same NLP: the weight scale is its parameter p[1])
@@ -99,6 +107,8 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
 
     warm = start.warm if warm_options is None else bool(warm_options)
     opts = dict(WARM_START_OPTIONS if warm else COLD_START_OPTIONS)
+    if not warm and spec.name == "dt":
+        opts.update(DT_COLD_START_OPTIONS)
     opts.update(ipopt or {})
     opts.update(ctx.ipopt_options)
     method = spec.build()
@@ -135,4 +145,4 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
     return Outcome(problem, stages[-1].method, stages, traj, report, res.values)
 
 
-__all__ = ["SolveContext", "solve_stage", "WARM_START_OPTIONS", "COLD_START_OPTIONS"]
+__all__ = ["SolveContext", "solve_stage", "WARM_START_OPTIONS", "COLD_START_OPTIONS", "DT_COLD_START_OPTIONS"]

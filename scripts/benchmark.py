@@ -7,7 +7,7 @@ For each robot and gait: the default pipeline (``gaitopt solve``'s, from the fir
 NLP stage (gaitopt/analysis/benchmark.py: iterations, ms per iteration and its parts) and one for the
 whole solve. ``--compile``: the same with compiled per-point derivatives. ``--paper``: the paper's
 method (SLSQP with finite differences) on gait A beside it. ``--cli``: the commands of the README timed
-as a user runs them, in fresh processes. ``--sweep SPEEDS``: a three-gait sweep (gaitopt sweep) into a
+as a user runs them, in fresh processes (wall, user and system CPU time). ``--sweep SPEEDS``: a three-gait sweep (gaitopt sweep) into a
 temporary directory, its wall time. Ratios hold on a noisy machine; absolute times do not.
 """
 
@@ -111,7 +111,8 @@ def run(a) -> int:
                 cmd = ["solve", "--gait", g, *extra, "--speed", f"{a.speed:g}", "--quiet", "--out", f"{d}/{g}{len(extra)}.json"]
                 commands.append(time_command(cmd))
                 c = commands[-1]
-                print(f"{c['command']}: exit {c['exit']}, {c['wall_s']:.1f} s", flush=True)
+                print(f"{c['command']}: exit {c['exit']}, {c['wall_s']:.1f} s wall, {c['user_s']:.1f} s user, "
+                      f"{c['system_s']:.1f} s system", flush=True)
     sweep = None
     if a.sweep:
         with tempfile.TemporaryDirectory() as d:

@@ -48,13 +48,17 @@ def outcome_row(outcome, robot: str, wall: float, extra: dict | None = None) -> 
 
 
 def time_command(argv: list[str], env: dict | None = None, timeout: float = 3600.0) -> dict:
-    """Run ``python -m gaitopt ARGV`` in a fresh process; its wall time (s), exit status and last line."""
-    t0 = time.perf_counter()
+    """Run ``python -m gaitopt ARGV`` in a fresh process; its wall time (s), CPU time (s: user and system, of
+    it and its worker processes), exit status and last line."""
+    import resource
+
+    r0, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
     p = subprocess.run([sys.executable, "-m", "gaitopt", *argv], capture_output=True, text=True, timeout=timeout,
                        env={**os.environ, **(env or {})})
+    wall, r1 = time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_CHILDREN)
     lines = (p.stdout + p.stderr).strip().splitlines()
-    return {"command": "gaitopt " + " ".join(argv), "wall_s": time.perf_counter() - t0, "exit": p.returncode,
-            "last": lines[-1] if lines else ""}
+    return {"command": "gaitopt " + " ".join(argv), "wall_s": wall, "user_s": r1.ru_utime - r0.ru_utime,
+            "system_s": r1.ru_stime - r0.ru_stime, "exit": p.returncode, "last": lines[-1] if lines else ""}
 
 
 def paper_row(problem, nodes: int, max_iter: int, budget: float) -> dict:

@@ -58,21 +58,24 @@ def test_a_drift_of_the_passive_toe_splits_where_its_torque_is_largest():
     assert failing_intervals(out) == {"toe": {1}}
 
 
-def test_gait_a_at_1_6_m_s_is_verified_by_one_local_refinement(tmp_path):
+def test_gait_a_at_1_7_m_s_is_verified_by_local_refinements(tmp_path):
+    """A case that fails its verification on the uniform mesh: the anthropometric robot's gait A at
+    1.7 m/s, N = 10 (until 4ab94a1 the suite used 1.6 m/s, which dt's cold scaling now verifies at once)."""
     from gaitopt.problem import gait_a
     from gaitopt.result import ResultFile
     from gaitopt.solve.outcome import StartKind, Status
     from gaitopt.solve.pipeline import Schedule, solve_gait
     from gaitopt.solve.steps import Solve
 
-    problem = gait_a(1.6)  # the anthropometric robot, the suite's default (tests/conftest.py)
-    out = solve_gait(problem, Schedule(nodes=10, starts=1, refine=1))
-    uniform, refined = out.stages[-2], out.stages[-1]
+    problem = gait_a(1.7)  # the anthropometric robot, the suite's default (tests/conftest.py)
+    out = solve_gait(problem, Schedule(nodes=10, starts=1, refine=3))
+    uniform, refined = out.stages[0], out.stages[-1]
+    assert len(out.stages) > 1  # the uniform mesh's optimum failed its verification
     assert uniform.method.mesh.is_uniform("flat") and uniform.nodes == 10
     assert out.status is Status.OPTIMAL, out.report.summary()
     f = refined.method.mesh.fractions("flat")
-    assert 10 < len(f) <= 14  # a few intervals split, not the whole mesh doubled
-    assert f[0] < 0.1  # the first ones, just after the impact, where the ZMP left the sole
+    assert 10 < len(f) < 20  # a few intervals split, not the whole mesh doubled
+    assert f.min() < 0.1 - 1e-12 < f.max()  # some halved, the others left alone
     rf = ResultFile.from_outcome(out)
     path = rf.save(tmp_path / "a.json")
     back = ResultFile.load(path)

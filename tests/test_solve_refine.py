@@ -1,7 +1,7 @@
 """Mesh refinement driven by the verification (gaitopt.solve.refine): only the intervals holding a failing
-sample are split; a failure no interval holds doubles the mesh. Then the real case of issue 16: gait A
-at 1.6 m/s, N = 10, on the anthropometric robot fails the lateral ZMP 5 ms after the impact on the
-uniform mesh, and one local refinement verifies it; its mesh round-trips through the result file."""
+sample are split; a failure no interval holds doubles the mesh. Then a real case (issue 16): gait A
+at 1.7 m/s, N = 10, on the anthropometric robot fails its verification on the uniform mesh, and local
+refinements verify it; its mesh round-trips through the result file."""
 
 from types import SimpleNamespace
 

@@ -2,7 +2,7 @@
 
 ``results/sweep`` is written by the README's sweep command (gaits A, B and impactless B, 0.2-2.4 m/s,
 each gait seeded at 1 m/s from the committed results, every point revisited from its neighbours; about
-50 minutes on 2 cores, README "Speed sweeps"). Here every verified point of it is re-solved at this commit on its own mesh, warm from its own
+46 minutes on 2 cores, README "Speed sweeps"). Here every verified point of it is re-solved at this commit on its own mesh, warm from its own
 optimum (:func:`gaitopt.sweep.regression.resolve`, the regression guard's re-solve): it must again be a
 verified optimum, within the guard's TOLERANCE of its recorded cost. The paper's claims are then
 evaluated on the re-solved costs by the criteria of ``gaitopt report``
@@ -21,7 +21,7 @@ from gaitopt.sweep.regression import TOLERANCE, resolve
 from gaitopt.sweep.report import claims
 from gaitopt.sweep.store import read_csv
 
-#: about 3 minutes on 2 cores: outside the default run (pyproject's addopts), run by .ci/run as its
+#: about 8 minutes on 2 cores (37 re-solves): outside the default run (pyproject's addopts), run by .ci/run as its
 #: second step (``python -m pytest -q -m slow``)
 pytestmark = pytest.mark.slow
 
@@ -72,12 +72,14 @@ def test_the_re_solved_verdicts_are_the_committed_ones(verdicts):
 
 # the claims of Section V-C (gaitopt report's keys) that hold in the committed sweep, and those that do
 # not, with the committed sweep's numbers (README "Speed sweeps")
-HOLDS = ("crossing", "max_speed", "step_length", "toe_angle")
+HOLDS = ("crossing", "max_speed", "step_length")
 DOES_NOT_HOLD = {
-    "impactless": "impactless B costs 1.40-1.62x B at every common speed 0.2-1.6 m/s (+61.7 % at 0.4 m/s): "
+    "impactless": "impactless B costs 1.10-1.62x B at every common speed 0.2-1.8 m/s (+61.7 % at 0.4 m/s): "
                   "landing at rest costs more than the impact on this robot",
-    "duration": "B's step duration spreads 37.6 % over 1.0-2.4 m/s (0.320 to 0.473 s): it falls with the speed "
-                "above 1.4 m/s",
+    "duration": "B's step duration spreads 77.5 % over 1.0-2.4 m/s (0.292 to 0.616 s)",
+    "toe_angle": "B's toe angle correlates 0.819 with the speed over 12 speeds: on its 5 deg bound up to "
+                 "0.8 m/s, on its 45 deg bound from 1.0 m/s (the 10-27 deg optima of the sweep at 6d6ffdf "
+                 "were not reached)",
 }
 
 

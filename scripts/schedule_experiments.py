@@ -12,12 +12,13 @@ with and without it too), on the calibrated robot at 0.6, 1.0, 1.4 m/s and the a
 uniform (20, 20) mesh, (20, 10) or (20, 6) then local refinements, or local refinements of the coarse
 mesh. ``newton-steps`` (issue 16, lever 3): gait A's cold stage (N = 10) and its fine stage (N = 20 from
 it), and gait B's short-rotation toe stage (graded (10, 10) from the committed gait A), each with Ipopt's
-default scaling and with the variants of :data:`NEWTON_VARIANTS`; besides the iterations, from Ipopt's own
+own defaults and with the variants of :data:`NEWTON_VARIANTS`; besides the iterations, from Ipopt's own
 log: the iterations whose Hessian needed regularisation (``lg(rg)`` set: an inertia correction, each
 another factorisation), those whose primal step was cut below 0.1, the line-search trials and the
-restoration iterations. ``cold-scaling``: gait A's cold stage (N = 10) on the problems of ``warm-options``
-from both mu_init, with Ipopt's gradient-based scaling at its default limit (100) and at 10 (the default
-of dt's cold stages now: ``DT_COLD_START_OPTIONS``), then the fine stage from each. Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
+restoration iterations. ``cold-scaling``: gait A's cold stage (N = 10) on the problems of
+``warm-options`` from both mu_init, with Ipopt's gradient-based scaling at its default limit (100) and
+at 10 (the default of dt's cold stages now: ``DT_COLD_START_OPTIONS``), then the fine stage from each.
+Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
 
@@ -97,11 +98,14 @@ def toe_case(job) -> dict:
             "rows": [dict(_row(finish, out, t0), stages=stages)]}
 
 
-#: Ipopt settings measured by ``newton-steps`` beside the default (gradient-based scaling of rows whose
-#: gradient exceeds 100, monotone barrier)
-NEWTON_VARIANTS = {"default": (), "no scaling": (("ipopt.nlp_scaling_method", "none"),),
+#: Ipopt's own defaults (gradient-based scaling of rows whose gradient exceeds 100, monotone barrier),
+#: stated so that they also hold in dt's cold stages, which now scale to 10 (``DT_COLD_START_OPTIONS``)
+IPOPT_DEFAULTS = (("ipopt.nlp_scaling_max_gradient", 100.0),)
+#: the settings measured by ``newton-steps``, each over IPOPT_DEFAULTS (a variant's own option wins)
+NEWTON_VARIANTS = {"default": IPOPT_DEFAULTS,
+                   "no scaling": IPOPT_DEFAULTS + (("ipopt.nlp_scaling_method", "none"),),
                    "scaling max gradient 10": (("ipopt.nlp_scaling_max_gradient", 10.0),),
-                   "mu adaptive": (("ipopt.mu_strategy", "adaptive"),)}
+                   "mu adaptive": IPOPT_DEFAULTS + (("ipopt.mu_strategy", "adaptive"),)}
 NEWTON_STAGES = ("A cold N = 10", "A fine N = 20", "B toe (10, 10) graded")
 _ITER = re.compile(r"^\s*(\d+)(r?)\s+\S+\s+\S+\s+\S+\s+\S+\s+\S+\s+(\S+)\s+\S+\s+([0-9.eE+-]+)[a-zA-Z]?\s+(\d+)")
 

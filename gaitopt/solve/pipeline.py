@@ -276,4 +276,4 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
            "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE",
-           "TOE_GRADED_MAX_ITER", "MAX_REFINES"]
+           "TOE_GRADED_MAX_ITER"]

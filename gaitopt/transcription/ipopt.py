@@ -24,12 +24,7 @@ from gaitopt.transcription.blocks import IMPULSE, V_PLUS
 if TYPE_CHECKING:
     from gaitopt.transcription.nlp import Transcribed
 
-#: Ipopt's "acceptable" stop: 10 consecutive iterates with the scaled KKT error below 1e-4, the
-#: constraints satisfied to 1e-8 (scaled) and the objective changing by less than 1e-5 (relative) per
-#: iteration. Gait B at N = 20 otherwise crept along a flat valley for hundreds of iterations of
-#: tiny full steps (cost 459.61 -> 459.58 in iterations 540-550, dual infeasibility 8e-6 throughout).
-#: The return status says which stop it was; the verification checks feasibility independently.
-#: the threads of the OpenBLAS that CasADi's MUMPS links (the wheel's libcasadi-tp-openblas): one, unless
+#: The threads of the OpenBLAS that CasADi's MUMPS links (the wheel's libcasadi-tp-openblas): one, unless
 #: ``OPENBLAS_NUM_THREADS`` is set. Its idle threads wait for work by spinning (system time). Gait B's
 #: toe stage from the committed gait A (calibrated robot, 1 m/s, (flat 10, toe 10) graded), in one
 #: process on 2 cores: 24.3 s of wall and 30.2 s of CPU (18.3 s system) for 185 iterations with
@@ -62,6 +57,11 @@ def default_blas_threads() -> int | None:
     return BLAS_THREADS
 
 
+#: Ipopt's "acceptable" stop: 10 consecutive iterates with the scaled KKT error below 1e-4, the
+#: constraints satisfied to 1e-8 (scaled) and the objective changing by less than 1e-5 (relative) per
+#: iteration. Gait B at N = 20 otherwise crept along a flat valley for hundreds of iterations of
+#: tiny full steps (cost 459.61 -> 459.58 in iterations 540-550, dual infeasibility 8e-6 throughout).
+#: The return status says which stop it was; the verification checks feasibility independently.
 ACCEPTABLE = {"ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10, "ipopt.acceptable_constr_viol_tol": 1e-8,
               "ipopt.acceptable_obj_change_tol": 1e-5}
 

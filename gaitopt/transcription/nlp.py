@@ -247,7 +247,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     per-point Jacobians and Hessians as compiled C, cached; ``elastic``: the terms that say so in
     elastic mode, else every term hard)."""
     t0 = time.perf_counter()
-    default_blas_threads()  # before the first Ipopt solver loads MUMPS and its OpenBLAS
+    default_blas_threads()  # CasADi's OpenBLAS to one thread, once per process (loaded already or not)
     layout = Layout()
     method.declare(problem, layout)
     elastic = _declare_common(problem, layout, elastic)

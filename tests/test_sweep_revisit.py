@@ -100,3 +100,56 @@ def test_a_revisit_keeps_the_better_start_and_records_both(fake, tmp_path, capsy
     assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0  # nothing left to do
     assert "0 points computed (3 already done), 0 revisits" in capsys.readouterr().err
     assert (tmp_path / "fresh" / "sweep.csv").read_text() == before
+
+
+def test_cross_revisits_start_a_gait_from_each_restricting_gaits_optimum_once():
+    from gaitopt.sweep.plan import RESTRICTS, cross_revisits, restricting
+
+    assert RESTRICTS == {"B-impactless": ("B",)}  # every impactless gait B is a gait B
+    assert restricting("B", ["A", "B", "B-impactless"]) == ["B-impactless"]
+    assert restricting("A", ["A", "B", "B-impactless"]) == [] == restricting("B-impactless", ["B", "B-impactless"])
+    own = {0.4: {"status": "optimal", "starts": "cold=optimal"},
+           0.8: {"status": "not_converged", "starts": "cold=not_converged"},
+           1.2: {"status": "optimal", "starts": "cold=optimal;cross:B-impactless=optimal"}}
+    src = {0.4: {"status": "optimal"}, 0.8: {"status": "optimal"}, 1.2: {"status": "optimal"}}
+    reqs = cross_revisits("B", own, {"B-impactless": src})
+    # 1.2 started from it already; a failed point is revisited too (the source may repair it)
+    assert [(r.speed, r.kind, r.source_gait, r.start().label) for r in reqs] == [
+        (0.4, "revisit", "B-impactless", "cross:B-impactless"), (0.8, "revisit", "B-impactless", "cross:B-impactless")]
+    src[0.8] = {"status": "verification_failed"}
+    assert [r.speed for r in cross_revisits("B", own, {"B-impactless": src})] == [0.4]  # only from an optimum
+
+
+def _fake_cross_start(task):
+    """The fake runner's result: gait B 30 cheaper when it starts from impactless B's optimum."""
+    import sweep_fakes
+
+    from gaitopt.sweep.tasks import StartResult
+
+    cost = 100.0 + 10.0 * task.speed - (30.0 if task.start.label == "cross:B-impactless" else 0.0)
+    return StartResult(task.start.label, 0.01, sweep_fakes.fake_result(task.gait, task.speed, "optimal", cost))
+
+
+def test_a_sweep_revisits_gait_b_from_impactless_b_and_a_rerun_reproduces_it(monkeypatch, tmp_path, capsys):
+    import gaitopt.sweep.runner as runner
+    from gaitopt.cli import main
+
+    monkeypatch.setattr(runner, "run_start", _fake_cross_start)
+    args = ["sweep", "--gaits", "B", "B-impactless", "--speeds", "0.8,1.0", "--starts", "1", "--nodes", "6",
+            "--workers", "1"]
+    assert main([*args, "--out", str(tmp_path / "plain")]) == 0
+    assert not any("cross:" in r["starts"] for r in read_csv(tmp_path / "plain" / "sweep.csv"))  # off by default
+    capsys.readouterr()
+    assert main([*args, "--revisit", "--out", str(tmp_path / "plain")]) == 0  # a rerun adds them
+    assert "0 points computed (4 already done), 4 revisits" in capsys.readouterr().err  # 2 neighbours + 2 cross
+    rows = {(r["gait"], float(r["speed"])): r for r in read_csv(tmp_path / "plain" / "sweep.csv")}
+    for v in (0.8, 1.0):
+        b = rows[("B", v)]
+        assert b["start"] == "cross:B-impactless" and float(b["cost"]) == pytest.approx(70.0 + 10.0 * v)
+        assert "cross:B-impactless" in started_from(b)
+        assert not any(s.startswith("cross:") for s in started_from(rows[("B-impactless", v)]))
+    assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0
+    assert _stable(tmp_path / "plain" / "sweep.csv") == _stable(tmp_path / "fresh" / "sweep.csv")
+    capsys.readouterr()
+    assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0  # nothing left to do
+    assert "0 points computed (4 already done), 0 revisits" in capsys.readouterr().err

@@ -22,6 +22,12 @@ warm starts.
   its row's starts): one more start, kept if it is better (:meth:`~gaitopt.sweep.store.SweepStore.revisit`).
   A point fails at a speed where a neighbour on each side verified: the revisit is what fills such a hole.
   The maximum speed is not revisited from above (nothing above it verified).
+* Cross revisits (also ``revisit=True``): a gait's optimum is a feasible point of every gait it
+  restricts (:data:`RESTRICTS`: every impactless gait B is a gait B, so B's optimum costs at most
+  impactless B's). When a gait's plan and the plans of the gaits that restrict it have ended, each of
+  its points is revisited once from each such gait's optimum at its speed (:func:`cross_revisits`,
+  "cross:G" in its row's starts), kept if it is better. Without them B's continuation chain can stay in
+  one basin of the toe rotation over the whole grid while impactless B finds a cheaper one.
 """
 
 from __future__ import annotations
@@ -38,7 +44,20 @@ class Request:
     speed: float  #: m/s
     kind: str  #: "grid" | "bisection" | "revisit" (one more start of a point already solved)
     continue_from: float | None  #: speed of the same gait's optimum to warm-start from, or None
+    source_gait: str | None = None  #: a cross revisit: the gait whose optimum at this speed it starts from
 
+    def start(self):
+        """The :class:`~gaitopt.sweep.tasks.Start` of a revisit (from a neighbour or from another gait)."""
+        from gaitopt.sweep.tasks import Start
+
+        if self.source_gait is not None:
+            return Start("cross", source_gait=self.source_gait)
+        return Start("continuation", source_speed=self.continue_from)
+
+
+#: sweep gait -> the sweep gaits it restricts: its optima are feasible points of theirs (an impactless
+#: gait B is a gait B whose swing foot lands at rest), the sources of their cross revisits
+RESTRICTS: dict[str, tuple[str, ...]] = {"B-impactless": ("B",)}
 
 #: most grid speeds of a sweep: 1000 speeds x 3 gaits x 2 starts at 10-60 s a start is 17 hours to 4 days
 #: of one core (the paper's grid, 0.2:2.4:0.1, has 23); a longer grid is a typo, not a plan (the
@@ -194,5 +213,24 @@ def starts_for(gait: str, request: Request, k: int, cross_sources: list[str], se
     return cands[:max(1, int(k))]
 
 
-__all__ = ["MAX_SPEEDS", "MAX_STARTS", "SPEED_RESOLUTION", "STEP_FACTORS", "Request", "gait_plan", "parse_speeds", "starts_for",
+def restricting(gait: str, gaits) -> list[str]:
+    """The gaits among ``gaits`` that restrict ``gait`` (:data:`RESTRICTS`), in the sweep's order."""
+    return [g for g in gaits if gait in RESTRICTS.get(g, ())]
+
+
+def cross_revisits(gait: str, own: dict, sources: dict) -> list[Request]:
+    """The cross revisits of a gait whose plan has ended (module docstring): ``own`` speed -> its row,
+    ``sources`` restricting gait -> (speed -> row), each plan ended. One revisit per (speed, source)
+    where the source's point is optimal and the gait's point has not started from it, ascending."""
+    out = []
+    for v in sorted(own):
+        for g, rows in sources.items():
+            src = rows.get(v)
+            req = Request(v, "revisit", None, g)
+            if src is not None and src["status"] == "optimal" and req.start().label not in started_from(own[v]):
+                out.append(req)
+    return out
+
+
+__all__ = ["RESTRICTS", "cross_revisits", "restricting", "MAX_SPEEDS", "MAX_STARTS", "SPEED_RESOLUTION", "STEP_FACTORS", "Request", "gait_plan", "parse_speeds", "starts_for",
            "started_from"]

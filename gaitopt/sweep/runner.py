@@ -5,7 +5,9 @@ Parallelism. Continuation makes the points of one gait sequential (a point start
 optimum), so the parallel work is across gaits and across the K starts of a point: at any time the
 driver has in flight the starts of the current point of every gait whose inputs are ready. Gait i may
 take a cross start from gait j < i at the same speed (sweep gait order), so gait i's point waits for
-gait j's point at that speed (or for gait j's plan to end) when K asks for cross starts.
+gait j's point at that speed (or for gait j's plan to end) when K asks for cross starts. With
+``revisit``, a gait's cross revisits (:func:`~gaitopt.sweep.plan.cross_revisits`) wait for the end of
+its own plan and of the plans of the gaits that restrict it.
 
 Executors: ``workers`` local processes (``concurrent.futures.ProcessPoolExecutor``, spawn; 1 runs the
 starts in this process), or, with ``scheduler``, a Dask distributed cluster at that address (its
@@ -25,9 +27,9 @@ from typing import TYPE_CHECKING, Generator
 from gaitopt.errors import InputError
 from gaitopt.solve.outcome import select_best
 from gaitopt.solve.parallel import stop_executor
-from gaitopt.sweep.plan import gait_plan, started_from, starts_for
+from gaitopt.sweep.plan import cross_revisits, gait_plan, restricting, started_from, starts_for
 from gaitopt.sweep.store import SweepStore
-from gaitopt.sweep.tasks import GAIT_VARIANTS, Start, StartResult, StartTask, run_start
+from gaitopt.sweep.tasks import GAIT_VARIANTS, StartResult, StartTask, run_start
 
 if TYPE_CHECKING:
     from gaitopt.sweep.plan import Request
@@ -206,10 +208,16 @@ class _Chain:
     gait: str
     plan: Generator
     request: "Request | None" = None
-    finished: bool = False
+    finished: bool = False  # its plan has ended
     result: tuple = (None, None)  # (v_max, v_fail)
     inflight: dict = field(default_factory=dict)  # start label -> outcome (None while running)
     starts: list = field(default_factory=list)
+    speeds: set = field(default_factory=set)  # the speeds its plan requested
+    cross: list | None = None  # its cross revisits still to run (None: not planned yet)
+
+    @property
+    def done(self) -> bool:
+        return self.finished and self.request is None and self.cross == []
 
 
 def run_sweep(cfg: SweepConfig, stream=None) -> dict:
@@ -242,7 +250,7 @@ def _run(cfg: SweepConfig, store: SweepStore, executor, seed_speeds: dict, strea
         _advance(c, None)
     while True:
         _submit_ready(cfg, chains, store, executor, futures, progress)
-        if all(c.finished for c in chains):
+        if all(c.done for c in chains):
             break
         if not futures:
             raise RuntimeError("sweep scheduler stalled (no task in flight, no chain ready)")
@@ -259,11 +267,16 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
     while progressed:
         progressed = False
         for i, c in enumerate(chains):
-            if c.finished or c.inflight:
+            if c.done or c.inflight:
                 continue
+            if c.finished and c.request is None:
+                planned = c.cross is not None
+                if not _next_cross(cfg, c, chains, store):
+                    progressed |= not planned and c.cross is not None  # a chain waiting for it may go on
+                    continue
             row = store.get(c.gait, c.request.speed)
             revisit = c.request.kind == "revisit"
-            again = Start("continuation", source_speed=c.request.continue_from) if revisit else None
+            again = c.request.start() if revisit else None
             if row is not None and (not revisit or again.label in started_from(row)):
                 progress.point(c.gait, c.request.speed, row, resumed=True, revisit=revisit)
                 _advance(c, row)
@@ -338,11 +351,35 @@ def _seed_speed(path) -> float | None:
 
 
 def _advance(c: _Chain, row) -> None:
+    if c.finished:  # a cross revisit has been stored
+        c.request = None
+        return
     try:
         c.request = c.plan.send(row) if row is not None else next(c.plan)
+        c.speeds.add(c.request.speed)
     except StopIteration as stop:
         c.finished, c.request = True, None
         c.result = stop.value or (None, None)
+
+
+def _next_cross(cfg: SweepConfig, c: _Chain, chains: list, store) -> bool:
+    """Set a chain whose plan has ended on its next cross revisit; False if it has none ready. Its
+    revisits are planned once, when the plans of the gaits that restrict it have all ended, from the
+    rows as they then stand (so that a rerun plans the same ones)."""
+    if c.cross is None:
+        sources = [e for e in chains if e.gait in restricting(c.gait, cfg.gaits)]
+        if not cfg.revisit or not sources:
+            c.cross = []
+        elif not all(e.done for e in sources):
+            return False
+        else:
+            own = {v: store.get(c.gait, v) for v in c.speeds if store.get(c.gait, v) is not None}
+            rows = {e.gait: {v: r for v in own if (r := store.get(e.gait, v)) is not None} for e in sources}
+            c.cross = cross_revisits(c.gait, own, rows)
+    if not c.cross:
+        return False
+    c.request = c.cross.pop(0)
+    return True
 
 
 def _cross_sources(c: _Chain, earlier: list, store, k: int, seeded: bool = False):

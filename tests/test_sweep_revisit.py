@@ -153,3 +153,52 @@ def test_a_sweep_revisits_gait_b_from_impactless_b_and_a_rerun_reproduces_it(mon
     capsys.readouterr()
     assert main([*args, "--revisit", "--out", str(tmp_path / "fresh")]) == 0  # nothing left to do
     assert "0 points computed (4 already done), 0 revisits" in capsys.readouterr().err
+
+
+def _fake_bisection_start(task):
+    """The fake runner's result: gait A fails from 1.6 m/s up, and at 1.5 m/s when it continues from 1.4."""
+    import sweep_fakes
+
+    from gaitopt.sweep.tasks import StartResult
+
+    ok = task.speed < 1.6 - 1e-9 and not (task.speed == 1.5 and task.start.source_speed == 1.4)
+    res = sweep_fakes.fake_result(task.gait, task.speed, "optimal" if ok else "not_converged", 100.0 + task.speed,
+                                  viol=0.0 if ok else 0.5)
+    return StartResult(task.start.label, 0.01, res)
+
+
+def test_a_rerun_replays_the_bisection_as_it_ran_when_a_revisit_repaired_one_of_its_points(
+        monkeypatch, tmp_path, capsys):
+    """The bisection fails at 1.5 m/s (from 1.4), stops at 1.45 (TOL 0.05); the revisit repairs 1.5 (from
+    1.45). A rerun must send the plan 1.5's first-pass status (SweepStore.as_of), not bisect 1.5-1.6 anew."""
+    import gaitopt.sweep.runner as runner
+    from gaitopt.cli import main
+
+    monkeypatch.setattr(runner, "run_start", _fake_bisection_start)
+    args = ["sweep", "--gaits", "A", "--speeds", "1.4,1.6,1.8", "--starts", "1", "--nodes", "6", "--workers", "1",
+            "--tol", "0.05", "--revisit", "--out", str(tmp_path / "s")]
+    assert main(args) == 0
+    rows = {float(r["speed"]): r for r in read_csv(tmp_path / "s" / "sweep.csv")}
+    assert sorted(rows) == [1.4, 1.45, 1.5, 1.6, 1.8]
+    assert rows[1.5]["status"] == "optimal" and rows[1.5]["start"] == "continuation:1.45"
+    before = (tmp_path / "s" / "sweep.csv").read_text()
+    capsys.readouterr()
+    assert main(args) == 0
+    assert "0 points computed (5 already done), 0 revisits" in capsys.readouterr().err
+    assert (tmp_path / "s" / "sweep.csv").read_text() == before
+
+
+def test_as_of_gives_the_status_a_point_had_after_a_start(tmp_path):
+    from gaitopt.sweep.store import SweepStore
+
+    (tmp_path / "p.json").write_text(json.dumps({"sweep": {"revisits": ["continuation:1.45"]}}))
+    store = SweepStore.__new__(SweepStore)
+    store.out = tmp_path
+    row = {"status": "optimal", "json": "p.json",
+           "starts": "continuation:1.4=not_converged;continuation:1.45=optimal;cross:B-impactless=optimal"}
+    first = store.as_of(row)  # its first pass
+    assert (first["status"], first["starts"]) == ("not_converged", "continuation:1.4=not_converged")
+    assert store.as_of(row, "continuation:1.4") == first
+    after = store.as_of(row, "continuation:1.45")
+    assert (after["status"], after["starts"]) == ("optimal", "continuation:1.4=not_converged;continuation:1.45=optimal")
+    assert store.as_of(row, "cross:B-impactless") is row

@@ -279,7 +279,7 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
             again = c.request.start() if revisit else None
             if row is not None and (not revisit or again.label in started_from(row)):
                 progress.point(c.gait, c.request.speed, row, resumed=True, revisit=revisit)
-                _advance(c, row)
+                _advance(c, store.as_of(row, again.label if revisit else None))
                 progressed = True
                 continue
             if revisit:

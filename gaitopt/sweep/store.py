@@ -193,6 +193,26 @@ class SweepStore:
         except InputError as e:
             raise InputError(f"{path} is damaged ({e}); rerun the sweep to solve it again") from None
 
+    def as_of(self, row: dict, label: str | None = None) -> dict:
+        """``row`` as its point stood when its start ``label`` had run (None: when its first pass had):
+        the status and the starts column of that moment. What a gait's plan was sent then, so that a
+        rerun replays its decisions (a revisit that repaired a bisection point must not move the
+        bisection, nor hide from the plan the revisits it made)."""
+        import json
+
+        done = [item for item in (row.get("starts") or "").split(";") if item]
+        labels = [item.rsplit("=", 1)[0] for item in done]
+        if label is None:
+            later = set(json.loads((self.out / row["json"]).read_text(encoding="utf-8"))["sweep"].get("revisits", []))
+            n = next((i for i, lab in enumerate(labels) if lab in later), len(done))
+        else:
+            n = labels.index(label) + 1 if label in labels else len(done)
+        if n == len(done):
+            return row
+        statuses = [item.rsplit("=", 1)[1] for item in done[:n]]
+        status = "optimal" if "optimal" in statuses else (row["status"] if row["status"] != "optimal" else statuses[0])
+        return {**row, "status": status, "starts": ";".join(done[:n])}
+
     def revisit(self, gait: str, speed: float, nodes: int, new) -> dict:
         """Add the start ``new`` (a :class:`~gaitopt.sweep.tasks.StartResult`) to a point already stored: the
         better of its kept start and ``new`` (:func:`~gaitopt.solve.outcome.select_best`) is kept, every

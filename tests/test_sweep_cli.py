@@ -55,6 +55,8 @@ BAD = {
     "starts 99": (["--starts", "99"], "--starts must be 1 to 8"),
     "workers 100000": (["--workers", "100000"], "--workers"),
     "tol inf": (["--tol", "inf"], "--tol"),
+    "max-trunk-tilt 90": (["--max-trunk-tilt", "90"], "--max-trunk-tilt"),
+    "max-trunk-tilt -5": (["--max-trunk-tilt", "-5"], "--max-trunk-tilt"),
     "speeds of 5000 digits": (["--speeds", "1" + "0" * 5000], "--speeds"),
 }
 

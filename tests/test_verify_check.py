@@ -306,3 +306,38 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
         checked += 1
     assert checked == 15  # every library term of gait B but the impact (toe_angle, final_toe_angle included)
     assert sum(v.value > 1e-3 for v in r.violations.values()) >= 10  # a demanding case
+
+
+def test_trunk_tilt_bound_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem, guess):
+    """The optional trunk tilt bound (GaitSpec.max_trunk_tilt): its Pinocchio check equals its CasADi
+    function's value on a step that tilts the trunk, fails a 1 deg bound there and passes a 60 deg one."""
+    from dataclasses import replace
+
+    from gaitopt.problem import library as lib
+
+    qm = _double_support(guess)
+    names = list(problem.biped.joint_names)
+    w = np.zeros(len(names))
+    w[names.index("st_ankle_roll")], w[names.index("st_ankle_pitch")] = 0.4, 0.5
+    T = 0.4
+
+    def sampler(t):
+        t = np.asarray(t)[:, None]
+        return qm + (t - T / 2) * w, np.tile(w, (len(t), 1)), np.zeros((len(t), len(w)))
+    tr = Trajectory({"flat": T}, sampler, np.linspace(0, T, 9))
+    for deg, fails in ((1.0, True), (60.0, False)):
+        prob = _fresh(problem)
+        term = lib.trunk_tilt_max(deg)
+        prob.path.add(term)
+        prob.path.add(replace(term, name="trunk_tilt_cas", check=None))
+        r = verify(prob, tr)
+        v, vc = r.violations["trunk_tilt"], r.violations["trunk_tilt_cas"]
+        assert vc.value == pytest.approx(v.value, rel=1e-9, abs=1e-12)
+        assert (v.value > TOL) == fails, (deg, v)
+    ends = sampler(np.array([0.0, T]))[0]
+    cos_tilt = []
+    for q in ends:
+        data = problem.biped.chain.createData()
+        pin.framesForwardKinematics(problem.biped.chain, data, q)
+        cos_tilt.append(data.oMf[problem.biped.frame_id("trunk_center")].rotation[2, 2])
+    assert min(cos_tilt) < math.cos(math.radians(1.0))  # the 1 deg case tilts beyond its bound

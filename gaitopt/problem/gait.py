@@ -174,6 +174,8 @@ def problem_of(spec: GaitSpec, biped=None, dyn=None) -> GaitProblem:
                  lib.toe_angle_limits(biped), lib.swing_clearance(biped, spec.clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
+    if spec.max_trunk_tilt is not None:
+        prob.path.add(lib.trunk_tilt_max(spec.max_trunk_tilt))
     for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped)):
         prob.events.add(term)
     _add_landing(prob, spec.impactless)

@@ -132,6 +132,22 @@ def swing_clearance(biped, height: float) -> PathConstraint:
                           interior=True, check="swing_clearance", params={"height": float(height)})
 
 
+#: back-off of the trunk tilt bound in the NLP (cos units: about 0.3 deg at 20 deg)
+TRUNK_TILT_BACKOFF = 2e-3
+
+
+def trunk_tilt_max(max_deg: float) -> PathConstraint:
+    """The trunk's tilt from the vertical (the angle between its z axis and the world's, pitch and roll
+    together) at most ``max_deg`` deg throughout the step: cos(tilt) = R_trunk[2, 2] >= cos(max_deg).
+    Not in the paper, whose spline optima kept the trunk near upright; without it this robot's cheapest
+    gaits B lean the trunk (about 70 % of the mass) 45-58 deg forward (README, Findings). Scaled per 0.01
+    of cos(tilt); the NLP backs off by :data:`TRUNK_TILT_BACKOFF`."""
+    lim = math.cos(math.radians(max_deg))
+    return PathConstraint("trunk_tilt", lambda c: c.rotation("trunk_center")[2, 2], lim, np.inf, 0.01,
+                          doc=f"trunk tilt <= {max_deg:g} deg", margin=TRUNK_TILT_BACKOFF, check="trunk_tilt",
+                          params={"max_deg": float(max_deg)})
+
+
 # ----------------------------------------------------------------------------- events ----------------
 def landing_flat() -> EventConstraint:
     """The swing foot lands flat: sole height 0 and its z axis vertical (m, -)."""

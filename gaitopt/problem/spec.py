@@ -39,7 +39,8 @@ class GaitSpec:
     trunk_roll_zero: the trunk's roll zero at the double support (the paper's choice);
     max_step_width: bound on the landing toe's lateral distance (m), or None; toe_angle_range: gait B's
     final toe angle bounds (deg; None: the paper's 5..45 for gait B; gait A has none); max_impulse_share:
-    optional bound I_z <= share m g T on the landing's vertical impulse, or None.
+    optional bound I_z <= share m g T on the landing's vertical impulse, or None; max_trunk_tilt: bound on
+    the trunk's tilt from the vertical throughout the step (deg), or None.
     """
 
     gait: str = "A"
@@ -50,6 +51,7 @@ class GaitSpec:
     max_step_width: float | None = None
     toe_angle_range: tuple[float, float] | None = None
     max_impulse_share: float | None = None
+    max_trunk_tilt: float | None = None
 
     def __post_init__(self):
         if self.gait not in GAIT_NAMES:
@@ -71,6 +73,11 @@ class GaitSpec:
             if not 0 <= s <= 1:
                 raise InputError(f"max impulse share must be 0 to 1, got {self.max_impulse_share!r}")
             object.__setattr__(self, "max_impulse_share", s)
+        if self.max_trunk_tilt is not None:
+            t = finite_number(self.max_trunk_tilt, "max_trunk_tilt")
+            if not 0 < t < 90:
+                raise InputError(f"max trunk tilt must be > 0 and < 90 deg, got {self.max_trunk_tilt!r}")
+            object.__setattr__(self, "max_trunk_tilt", t)
         rng = self.toe_angle_range
         if self.gait == "A" and rng is not None:
             raise InputError("a final toe angle range applies only to a gait with a toe phase (gait A has none)")

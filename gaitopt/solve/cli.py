@@ -82,6 +82,8 @@ def add_parser(subparsers) -> None:
                    help="trunk frontal inclination zero at the double support (the paper's choice)")
     p.add_argument("--max-step-width", type=str, default=None, metavar="W",
                    help="bound the step width (lateral distance between the toes at landing), m")
+    p.add_argument("--max-trunk-tilt", type=str, default=None, metavar="DEG",
+                   help="bound the trunk's tilt from the vertical (pitch and roll together) throughout the step, deg")
     p.add_argument("--guess", type=str, default=None, metavar="RESULT",
                    help="warm-start from this result file (any speed or mesh, the same robot's joints) of the same "
                         "gait, or of gait A for gait B (retimed with the heel rising): dt from it, no splines and "
@@ -111,7 +113,8 @@ def parse_spec(args):
             parse_toe_range(args.toe_angle_range)
     opts = dict(clearance=_float(args.clearance, "--clearance"), trunk_roll_zero=args.trunk_roll_zero,
                 impactless=args.impactless, toe_angle_range=toe,
-                max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"))
+                max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"),
+                max_trunk_tilt=None if args.max_trunk_tilt is None else _float(args.max_trunk_tilt, "--max-trunk-tilt"))
     try:
         return GaitSpec(gait, speed, **opts)
     except InputError as e:

@@ -53,6 +53,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--clearance", type=float, default=0.02, help="swing-foot clearance at mid-step, m")
     p.add_argument("--trunk-roll-zero", action="store_true", help="trunk roll zero at the double support")
     p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")
+    p.add_argument("--max-trunk-tilt", type=float, default=None, metavar="DEG",
+                   help="bound the trunk's tilt from the vertical throughout the step, deg")
     p.set_defaults(handler=run_sweep_cmd)
 
     q = subparsers.add_parser("plot-sweep", help="draw Figs. 9 and 10 from a sweep CSV",
@@ -166,6 +168,10 @@ def config_from_args(args):
     out = Path(args.out) if args.out else repo_root() / "results" / "sweep"
     _check_out(out)
     options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
+    if args.max_trunk_tilt is not None:  # only when given: a sweep without it keeps its settings
+        options["max_trunk_tilt"] = _float(args.max_trunk_tilt, "--max-trunk-tilt (deg)", 0.0)
+        if options["max_trunk_tilt"] >= 90:
+            raise InputError(f"--max-trunk-tilt (deg) must be < 90, got {args.max_trunk_tilt!r}")
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
                        stop_after, tol, seeds, args.compile, refine, grade, args.revisit, args.method)
 

@@ -57,6 +57,10 @@ def _swing_clearance(S, ctx, idx, term):
     return ctx.kin.heights(SWING_CORNERS, S.q[idx]) - floor[:, None], list(SWING_CORNERS)
 
 
+def _trunk_tilt(S, ctx, idx, term):
+    return np.array([[ctx.kin.placement("trunk_center", S.q[k])[1][2, 2]] for k in idx]), ["cos(trunk tilt)"]
+
+
 PATH_CHECKS = {
     "torque": _torque,
     "joint_angle": _joint_angle,
@@ -66,6 +70,7 @@ PATH_CHECKS = {
     "passive_toe": _passive_toe,
     "toe_angle": _toe_angle,
     "swing_clearance": _swing_clearance,
+    "trunk_tilt": _trunk_tilt,
 }
 
 NOTES = {
@@ -77,6 +82,7 @@ NOTES = {
     "passive_toe": "per m g L_p (toe torque, N.m)",
     "toe_angle": "rad",
     "swing_clearance": "per 0.01 m",
+    "trunk_tilt": "per 0.01 of cos(tilt)",
 }
 
 

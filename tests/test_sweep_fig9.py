@@ -72,14 +72,11 @@ def test_the_re_solved_verdicts_are_the_committed_ones(verdicts):
 
 # the claims of Section V-C (gaitopt report's keys) that hold in the committed sweep, and those that do
 # not, with the committed sweep's numbers (README "Speed sweeps")
-HOLDS = ("crossing", "max_speed", "step_length")
+HOLDS = ("crossing", "max_speed", "step_length", "toe_angle")
 DOES_NOT_HOLD = {
-    "impactless": "impactless B costs 1.10-1.62x B at every common speed 0.2-1.8 m/s (+61.7 % at 0.4 m/s): "
+    "impactless": "impactless B costs 1.40-1.62x B at every common speed 0.2-1.8 m/s (+61.7 % at 0.4 m/s): "
                   "landing at rest costs more than the impact on this robot",
-    "duration": "B's step duration spreads 77.5 % over 1.0-2.4 m/s (0.292 to 0.616 s)",
-    "toe_angle": "B's toe angle correlates 0.819 with the speed over 12 speeds: on its 5 deg bound up to "
-                 "0.8 m/s, on its 45 deg bound from 1.0 m/s (the 10-27 deg optima of the sweep at 6d6ffdf "
-                 "were not reached)",
+    "duration": "B's step duration spreads 38.2 % over 1.0-2.4 m/s (0.320 to 0.473 s)",
 }
 
 

@@ -132,8 +132,8 @@ def swing_clearance(biped, height: float) -> PathConstraint:
                           interior=True, check="swing_clearance", params={"height": float(height)})
 
 
-#: back-off of the trunk tilt bound in the NLP (cos units: about 0.3 deg at 20 deg)
-TRUNK_TILT_BACKOFF = 2e-3
+#: back-off of the trunk tilt bound in the NLP, deg (imposed on cos(tilt), where it is that angle's cosine step)
+TRUNK_TILT_BACKOFF_DEG = 0.2
 
 
 def trunk_tilt_max(max_deg: float) -> PathConstraint:
@@ -141,10 +141,12 @@ def trunk_tilt_max(max_deg: float) -> PathConstraint:
     together) at most ``max_deg`` deg throughout the step: cos(tilt) = R_trunk[2, 2] >= cos(max_deg).
     Not in the paper, whose spline optima kept the trunk near upright; without it this robot's cheapest
     gaits B lean the trunk (about 70 % of the mass) 45-58 deg forward (README, Findings). Scaled per 0.01
-    of cos(tilt); the NLP backs off by :data:`TRUNK_TILT_BACKOFF`."""
+    of cos(tilt); the NLP imposes it :data:`TRUNK_TILT_BACKOFF_DEG` (or half the bound, if smaller) inside,
+    the verification the bound itself."""
     lim = math.cos(math.radians(max_deg))
+    inner = math.cos(math.radians(max_deg - min(TRUNK_TILT_BACKOFF_DEG, max_deg / 2)))
     return PathConstraint("trunk_tilt", lambda c: c.rotation("trunk_center")[2, 2], lim, np.inf, 0.01,
-                          doc=f"trunk tilt <= {max_deg:g} deg", margin=TRUNK_TILT_BACKOFF, check="trunk_tilt",
+                          doc=f"trunk tilt <= {max_deg:g} deg", margin=inner - lim, check="trunk_tilt",
                           params={"max_deg": float(max_deg)})
 
 

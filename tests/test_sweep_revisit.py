@@ -202,3 +202,24 @@ def test_as_of_gives_the_status_a_point_had_after_a_start(tmp_path):
     after = store.as_of(row, "continuation:1.45")
     assert (after["status"], after["starts"]) == ("optimal", "continuation:1.4=not_converged;continuation:1.45=optimal")
     assert store.as_of(row, "cross:B-impactless") is row
+
+
+def test_cross_revisits_in_parallel_workers_give_the_serial_csv(tmp_path):
+    """The cross revisits of a gait run all at once (one chain each): on 2 worker processes the CSV is
+    the one of 1 worker, every point of B revisited from impactless B (the fake runner of sweep_fakes)."""
+    import os
+    import subprocess
+    import sys
+
+    import sweep_fakes
+
+    args = ["sweep", "--gaits", "B", "B-impactless", "--speeds", "0.8,1.0,1.2", "--starts", "1", "--nodes", "6",
+            "--revisit"]
+    env = {**os.environ, "FAKE_START_S": "0.2"}
+    for w in ("1", "2"):
+        done = subprocess.run([sys.executable, "-c", sweep_fakes.DRIVER, *args, "--workers", w, "--out",
+                               str(tmp_path / w)], env=env, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr[-2000:]
+    rows = read_csv(tmp_path / "2" / "sweep.csv")
+    assert all("cross:B-impactless" in started_from(r) for r in rows if r["gait"] == "B")
+    assert _stable(tmp_path / "1" / "sweep.csv") == _stable(tmp_path / "2" / "sweep.csv")

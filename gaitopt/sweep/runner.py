@@ -7,7 +7,8 @@ driver has in flight the starts of the current point of every gait whose inputs 
 take a cross start from gait j < i at the same speed (sweep gait order), so gait i's point waits for
 gait j's point at that speed (or for gait j's plan to end) when K asks for cross starts. With
 ``revisit``, a gait's cross revisits (:func:`~gaitopt.sweep.plan.cross_revisits`) wait for the end of
-its own plan and of the plans of the gaits that restrict it.
+its own plan and of the plans of the gaits that restrict it; they are independent of one another and
+all run at once, each as a chain of one request.
 
 Executors: ``workers`` local processes (``concurrent.futures.ProcessPoolExecutor``, spawn; 1 runs the
 starts in this process), or, with ``scheduler``, a Dask distributed cluster at that address (its
@@ -17,7 +18,6 @@ starts in this process), or, with ``scheduler``, a Dask distributed cluster at t
 from __future__ import annotations
 
 import concurrent.futures as cf
-import math
 import os
 import sys
 import time
@@ -28,6 +28,7 @@ from gaitopt.errors import InputError
 from gaitopt.solve.outcome import select_best
 from gaitopt.solve.parallel import stop_executor
 from gaitopt.sweep.plan import cross_revisits, gait_plan, restricting, started_from, starts_for
+from gaitopt.sweep.progress import Progress
 from gaitopt.sweep.store import SweepStore
 from gaitopt.sweep.tasks import GAIT_VARIANTS, StartResult, StartTask, run_start
 
@@ -149,71 +150,17 @@ def _watch_driver(driver: int) -> None:
             os._exit(1)
 
 
-class Progress:
-    """One line per finished point: points done / planned, failed, ETA (from the mean point time and
-    the points left, an upper bound on the grid plus ~4 bisection steps per gait). A revisit (one more
-    start of a point already counted) has its own line and counts as no new point; ``failed`` is the
-    points whose row, as it stands, is not optimal."""
-
-    def __init__(self, planned: int, workers: int, stream=None):
-        self.planned, self.workers, self.stream = planned, max(1, workers), stream or sys.stderr
-        self.done = self.skipped = self.revisits = 0
-        self.t0, self.work = time.perf_counter(), 0.0
-        self._failed: set = set()
-
-    @property
-    def failed(self) -> int:
-        return len(self._failed)
-
-    def point(self, gait, speed, row, resumed: bool, revisit: bool = False, added_s: float = 0.0) -> None:
-        """``added_s``: a computed revisit's own wall time (the row's is all its starts')."""
-        key = (gait, round(float(speed), 4))
-        if row["status"] == "optimal":
-            self._failed.discard(key)  # a revisit may have repaired it
-        else:
-            self._failed.add(key)
-        if revisit:
-            if not resumed:
-                self.revisits += 1
-                self.work += added_s
-                self._line("revisit", gait, speed, row, "")
-            return
-        self.done += 1
-        if resumed:
-            self.skipped += 1
-            return
-        self.work += float(row["wall_time_s"] or 0.0)
-        computed = self.done - self.skipped
-        elapsed = time.perf_counter() - self.t0
-        left = max(self.planned - self.done, 0)
-        eta = elapsed / computed * left if computed else math.nan
-        self._line(f"{self.done:3d}/~{self.planned}", gait, speed, row, f" | ETA {_hms(eta)}")
-
-    def _line(self, head, gait, speed, row, tail) -> None:
-        cost = f"J={float(row['cost']):.1f}" if row["cost"] else "J=-"
-        print(f"[{head}] {gait:<12} {speed:6.4g} m/s {row['kind']:<9} {row['status']:<19} "
-              f"{cost:<10} ({row['start']}, {float(row['wall_time_s']):.1f} s) | failed {self.failed}{tail}",
-              file=self.stream, flush=True)
-
-
-def _hms(s: float) -> str:
-    if not math.isfinite(s):
-        return "?"
-    s = int(round(s))
-    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
-
-
 @dataclass
 class _Chain:
     gait: str
-    plan: Generator
+    plan: Generator | None  # None: a chain of one cross revisit
     request: "Request | None" = None
     finished: bool = False  # its plan has ended
     result: tuple = (None, None)  # (v_max, v_fail)
     inflight: dict = field(default_factory=dict)  # start label -> outcome (None while running)
     starts: list = field(default_factory=list)
     speeds: set = field(default_factory=set)  # the speeds its plan requested
-    cross: list | None = None  # its cross revisits still to run (None: not planned yet)
+    cross: list | None = None  # its cross revisits (None: not planned yet; [] once they are chains of their own)
 
     @property
     def done(self) -> bool:
@@ -265,15 +212,16 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
     """Until nothing changes: feed each idle chain the row already in the CSV, or submit its starts."""
     progressed = True
     while progressed:
-        progressed = False
+        progressed, spawned = False, []
         for i, c in enumerate(chains):
             if c.done or c.inflight:
                 continue
             if c.finished and c.request is None:
-                planned = c.cross is not None
-                if not _next_cross(cfg, c, chains, store):
-                    progressed |= not planned and c.cross is not None  # a chain waiting for it may go on
-                    continue
+                if c.cross is None and _plan_cross(cfg, c, chains, store):
+                    spawned += [_Chain(c.gait, None, req, finished=True, cross=[]) for req in c.cross]
+                    c.cross = []
+                    progressed = True  # its revisits may start, and a chain waiting for it go on
+                continue
             row = store.get(c.gait, c.request.speed)
             revisit = c.request.kind == "revisit"
             again = c.request.start() if revisit else None
@@ -294,6 +242,7 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
                 c.inflight[st.label] = None
                 futures[executor.submit(run_start, task)] = (c, st.label)
             progressed = True
+        chains.extend(spawned)
 
 
 def _collect(cfg: SweepConfig, store: SweepStore, progress: Progress, c, label: str, f) -> None:
@@ -320,7 +269,7 @@ def _collect(cfg: SweepConfig, store: SweepStore, progress: Progress, c, label: 
 
 def _report(chains: list, progress: Progress, wall: float) -> dict:
     """Print each gait's maximum speed and the sweep's totals; return them."""
-    summary = {c.gait: {"v_max": c.result[0], "v_fail": c.result[1]} for c in chains}
+    summary = {c.gait: {"v_max": c.result[0], "v_fail": c.result[1]} for c in chains if c.plan is not None}
     computed = progress.done - progress.skipped
     for g, s in summary.items():
         top = "" if s["v_fail"] is not None else " (the grid's top: a lower bound)"
@@ -362,23 +311,21 @@ def _advance(c: _Chain, row) -> None:
         c.result = stop.value or (None, None)
 
 
-def _next_cross(cfg: SweepConfig, c: _Chain, chains: list, store) -> bool:
-    """Set a chain whose plan has ended on its next cross revisit; False if it has none ready. Its
-    revisits are planned once, when the plans of the gaits that restrict it have all ended, from the
-    rows as they then stand (so that a rerun plans the same ones)."""
-    if c.cross is None:
-        sources = [e for e in chains if e.gait in restricting(c.gait, cfg.gaits)]
-        if not cfg.revisit or not sources:
-            c.cross = []
-        elif not all(e.done for e in sources):
-            return False
-        else:
-            own = {v: store.get(c.gait, v) for v in c.speeds if store.get(c.gait, v) is not None}
-            rows = {e.gait: {v: r for v in own if (r := store.get(e.gait, v)) is not None} for e in sources}
-            c.cross = cross_revisits(c.gait, own, rows)
-    if not c.cross:
+def _plan_cross(cfg: SweepConfig, c: _Chain, chains: list, store) -> bool:
+    """Plan the cross revisits of a chain whose plan has ended (``c.cross``); False while a gait that
+    restricts it is still running. They are planned once, when every chain of those gaits is done,
+    from the rows as they then stand (so that a rerun plans the same ones). Each revisit is
+    independent of the others (one point, one fixed source optimum): the caller runs each as a chain
+    of its own, all at once."""
+    sources = [e for e in chains if e.gait in restricting(c.gait, cfg.gaits)]
+    if not cfg.revisit or not sources:
+        c.cross = []
+        return True
+    if not all(e.done for e in sources):
         return False
-    c.request = c.cross.pop(0)
+    own = {v: store.get(c.gait, v) for v in c.speeds if store.get(c.gait, v) is not None}
+    rows = {e.gait: {v: r for v in own if (r := store.get(e.gait, v)) is not None} for e in sources}
+    c.cross = cross_revisits(c.gait, own, rows)
     return True
 
 

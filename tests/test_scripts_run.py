@@ -39,3 +39,15 @@ def test_benchmark_refuses_bad_input_with_exit_2(script, capsys):
     assert script("benchmark").main(["--starts", "3", "--gaits", "A", "--robots", "anthropometric"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all(line.startswith("benchmark: error:") for line in err)
+
+
+def test_trunk_posture_prints_a_row_per_result_and_refuses_a_missing_file(script, capsys, tmp_path):
+    from gaitopt.provenance import repo_root
+
+    res = repo_root() / "results"
+    assert script("trunk_posture").main([str(res / "gait_A_1.00.json"), str(res / "upright" / "gait_B_1.00.json")]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()[2:]
+    assert len(rows) == 2 and rows[0].startswith("| gait_A_1.00.json | 2308.0 |") and rows[1].endswith("| 15 |")
+    assert script("trunk_posture").main([str(tmp_path / "none.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "none.json" in err[0]

@@ -43,6 +43,7 @@ BAD = {
     "stop-after 0": (["--stop-after", "0"], "--stop-after"),
     "seed not JSON": (["--seed", "A={tmp}/bad.json"], "--seed"),
     "seed missing": (["--seed", "A={tmp}/none.json"], "--seed file"),
+    "seed name with ;": (["--seed", "A={tmp}/a;b.json"], "must not contain ';'"),
     "seed speed 1e300": (["--seed", "A={tmp}/fast.json"], "speed"),
     "scheduler unreachable": (["--scheduler", "tcp://127.0.0.1:9"], "Dask scheduler"),
     "robot not TOML": (["--robot", "{tmp}/bad.toml"], "invalid TOML"),

@@ -156,6 +156,8 @@ def config_from_args(args):
         g, sep, f = str(item).partition("=")
         if not sep or g not in gaits:
             raise InputError(f"--seed must be GAIT=FILE with GAIT one of {', '.join(gaits)}, got {str(item)[:80]!r}")
+        if ";" in Path(f).name:  # the seed's start label, seed:NAME, is an item of the CSV's starts column
+            raise InputError(f"--seed file name must not contain ';', got {Path(f).name[:80]!r}")
         seeds[g] = str(check_regular(f, "--seed file").resolve())
     robot = str(check_regular(args.robot, "robot file").resolve()) if args.robot else None
     load_biped(robot or default_params_path())  # the robot's files parse (a bad one would fail every point)

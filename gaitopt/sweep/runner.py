@@ -212,13 +212,14 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
     """Until nothing changes: feed each idle chain the row already in the CSV, or submit its starts."""
     progressed = True
     while progressed:
-        progressed, spawned = False, []
-        for i, c in enumerate(chains):
+        progressed = False
+        for i, c in enumerate(chains):  # it also visits the chains appended on the way
             if c.done or c.inflight:
                 continue
             if c.finished and c.request is None:
                 if c.cross is None and _plan_cross(cfg, c, chains, store):
-                    spawned += [_Chain(c.gait, None, req, finished=True, cross=[]) for req in c.cross]
+                    # in the list at once: a chain waiting for this gait now waits for them too
+                    chains.extend(_Chain(c.gait, None, req, finished=True, cross=[]) for req in c.cross)
                     c.cross = []
                     progressed = True  # its revisits may start, and a chain waiting for it go on
                 continue
@@ -242,7 +243,6 @@ def _submit_ready(cfg: SweepConfig, chains: list, store: SweepStore, executor, f
                 c.inflight[st.label] = None
                 futures[executor.submit(run_start, task)] = (c, st.label)
             progressed = True
-        chains.extend(spawned)
 
 
 def _collect(cfg: SweepConfig, store: SweepStore, progress: Progress, c, label: str, f) -> None:

@@ -18,7 +18,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
+
+from gaitopt.verify.sampling import Kinematics
 
 
 @dataclass(frozen=True)
@@ -36,13 +37,8 @@ class TrunkPosture:
 
 def trunk_axes(biped, Q: np.ndarray) -> np.ndarray:
     """The trunk's long axis in world axes at each configuration of Q (n, nq) -> (n, 3)."""
-    data = biped.chain.createData()
-    fid = biped.frame_id("trunk_center")
-    out = np.zeros((len(Q), 3))
-    for k, q in enumerate(np.asarray(Q, dtype=float)):
-        pin.framesForwardKinematics(biped.chain, data, q)
-        out[k] = data.oMf[fid].rotation[:, 2]
-    return out
+    kin = Kinematics(biped)
+    return np.array([kin.placement("trunk_center", q)[1][:, 2] for q in np.asarray(Q, dtype=float)]).reshape(-1, 3)
 
 
 def trunk_posture(result, biped=None) -> TrunkPosture:

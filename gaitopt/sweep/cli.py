@@ -171,9 +171,12 @@ def config_from_args(args):
     _check_out(out)
     options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
     if args.max_trunk_tilt is not None:  # only when given: a sweep without it keeps its settings
-        options["max_trunk_tilt"] = _float(args.max_trunk_tilt, "--max-trunk-tilt (deg)", 0.0)
-        if options["max_trunk_tilt"] >= 90:
-            raise InputError(f"--max-trunk-tilt (deg) must be < 90, got {args.max_trunk_tilt!r}")
+        from gaitopt.problem.spec import GaitSpec
+
+        try:  # the spec's own check, once here rather than a failed point each
+            options["max_trunk_tilt"] = GaitSpec(max_trunk_tilt=args.max_trunk_tilt).max_trunk_tilt
+        except InputError as e:
+            raise InputError(f"--max-trunk-tilt: {e}") from None
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
                        stop_after, tol, seeds, args.compile, refine, grade, args.revisit, args.method)
 

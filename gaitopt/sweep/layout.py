@@ -15,9 +15,16 @@ def speed_key(speed: float) -> str:
     return f"{float(speed):.4f}"
 
 
+def start_records(row) -> list[tuple[str, str]]:
+    """The (label, status) of each start a row records, in order: its ``starts`` column,
+    ``label=status;label=status;...`` (a label may hold '=', never ';')."""
+    text = (row or {}).get("starts") or ""
+    return [tuple(item.rsplit("=", 1)) for item in text.split(";") if item]
+
+
 def point_name(gait: str, speed: float) -> str:
     """A point's file, relative to the store's directory."""
     return f"points/{gait}_{speed_key(speed)}.json"
 
 
-__all__ = ["COLUMNS", "VOLATILE", "speed_key", "point_name"]
+__all__ = ["COLUMNS", "VOLATILE", "speed_key", "point_name", "start_records"]

@@ -130,8 +130,9 @@ def parse_speeds(text: str) -> list[float]:
 
 def started_from(row) -> set[str]:
     """The labels of the starts a point's row records (its ``starts`` column: label=status;...)."""
-    text = (row or {}).get("starts") or ""
-    return {item.rsplit("=", 1)[0] for item in text.split(";") if item}
+    from gaitopt.sweep.layout import start_records
+
+    return {label for label, _ in start_records(row)}
 
 
 def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, start: float | None = None,
@@ -142,8 +143,6 @@ def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, sta
     walked upwards from the first grid speed >= start, then (after the bisection) downwards from the
     last one below it, each point continuing from the nearest optimum solved before it; ``revisit``:
     then every point is revisited from its neighbours' optima (module docstring)."""
-    from gaitopt.sweep.tasks import Start
-
     ok = lambda row: row is not None and row["status"] == "optimal"  # noqa: E731
     grid = sorted(speeds)
     start = grid[0] if start is None else min(float(start), grid[-1])
@@ -186,7 +185,7 @@ def gait_plan(speeds: list[float], stop_after: int = 2, tol: float = 0.0125, sta
             below = max((s for s in solved if s < v), default=None)
             above = min((s for s in solved if s > v), default=None)
             for u in (below, above):
-                if u is None or Start("continuation", source_speed=u).label in started_from(rows[v]):
+                if u is None or Request(v, "revisit", u).start().label in started_from(rows[v]):
                     continue
                 row = rows[v] = yield Request(v, "revisit", u)
                 if ok(row) and v not in solved:

@@ -323,7 +323,7 @@ def _plan_cross(cfg: SweepConfig, c: _Chain, chains: list, store) -> bool:
         return True
     if not all(e.done for e in sources):
         return False
-    own = {v: store.get(c.gait, v) for v in c.speeds if store.get(c.gait, v) is not None}
+    own = {v: r for v in c.speeds if (r := store.get(c.gait, v)) is not None}
     rows = {e.gait: {v: r for v in own if (r := store.get(e.gait, v)) is not None} for e in sources}
     c.cross = cross_revisits(c.gait, own, rows)
     return True

@@ -34,7 +34,7 @@ from pathlib import Path
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_json, atomic_write_text
 from gaitopt.sweep.integrity import read_manifest, scan
-from gaitopt.sweep.layout import COLUMNS, VOLATILE, point_name, speed_key
+from gaitopt.sweep.layout import COLUMNS, VOLATILE, point_name, speed_key, start_records
 from gaitopt.sweep.lock import LOCK_NAME, StoreLock
 
 
@@ -200,8 +200,8 @@ class SweepStore:
         bisection, nor hide from the plan the revisits it made)."""
         import json
 
-        done = [item for item in (row.get("starts") or "").split(";") if item]
-        labels = [item.rsplit("=", 1)[0] for item in done]
+        done = start_records(row)
+        labels = [lab for lab, _ in done]
         if label is None:
             later = set(json.loads((self.out / row["json"]).read_text(encoding="utf-8"))["sweep"].get("revisits", []))
             n = next((i for i, lab in enumerate(labels) if lab in later), len(done))
@@ -209,9 +209,9 @@ class SweepStore:
             n = labels.index(label) + 1 if label in labels else len(done)
         if n == len(done):
             return row
-        statuses = [item.rsplit("=", 1)[1] for item in done[:n]]
+        statuses = [st for _, st in done[:n]]
         status = "optimal" if "optimal" in statuses else (row["status"] if row["status"] != "optimal" else statuses[0])
-        return {**row, "status": status, "starts": ";".join(done[:n])}
+        return {**row, "status": status, "starts": ";".join(f"{lab}={st}" for lab, st in done[:n])}
 
     def revisit(self, gait: str, speed: float, nodes: int, new) -> dict:
         """Add the start ``new`` (a :class:`~gaitopt.sweep.tasks.StartResult`) to a point already stored: the

@@ -8,43 +8,22 @@ sweep's verified points::
 
 from __future__ import annotations
 
-import argparse
 import sys
-from pathlib import Path
 
 
-def rows(paths):
-    from gaitopt.result import ResultFile
-    from gaitopt.sweep.store import read_csv
+def row(name, rf) -> list[str]:
+    from gaitopt.analysis.posture import trunk_posture
 
-    for p in map(Path, paths):
-        if p.suffix == ".csv":
-            for r in read_csv(p):
-                if r["status"] == "optimal":
-                    yield f"{r['gait']} {float(r['speed']):g} m/s", ResultFile.load(p.parent / r["json"])
-        else:
-            yield p.name, ResultFile.load(p)
+    p, bound = trunk_posture(rf), rf.spec.max_trunk_tilt
+    return [name, f"{rf.cost:.1f}", f"{p.pitch[0]:.1f} to {p.pitch[1]:.1f}", f"{p.roll[0]:.1f} to {p.roll[1]:.1f}",
+            f"{p.max_tilt:.1f}", "-" if bound is None else f"{bound:g}"]
 
 
 def main(argv=None) -> int:
-    from gaitopt.analysis.posture import trunk_posture
-    from gaitopt.errors import InputError
+    from gaitopt.analysis.collect import table_main
 
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("files", nargs="+", help="result JSON files or sweep CSVs")
-    args = ap.parse_args(argv)
-    print("| result | J | trunk pitch deg | trunk roll deg | max tilt deg | tilt bound deg |")
-    print("|---|---|---|---|---|---|")
-    try:
-        for name, rf in rows(args.files):
-            p = trunk_posture(rf)
-            bound = rf.spec.max_trunk_tilt
-            print(f"| {name} | {rf.cost:.1f} | {p.pitch[0]:.1f} to {p.pitch[1]:.1f} | {p.roll[0]:.1f} to "
-                  f"{p.roll[1]:.1f} | {p.max_tilt:.1f} | {'-' if bound is None else f'{bound:g}'} |")
-    except (InputError, OSError, KeyError) as e:
-        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
-        return 2
-    return 0
+    return table_main(argv, __doc__.split("\n\n")[0],
+                      ["result", "J", "trunk pitch deg", "trunk roll deg", "max tilt deg", "tilt bound deg"], row)
 
 
 if __name__ == "__main__":

@@ -258,12 +258,14 @@ def test_problem_of_an_impactless_result_is_impactless(tmp_path):
 def test_problem_carries_every_spec_option(v2, tmp_path):
     rf = ResultFile.load(v2["B"])
     spec = rf.spec.replace(clearance=0.03, trunk_roll_zero=True, max_step_width=0.3, toe_angle_range=(6.0, 40.0),
-                           max_impulse_share=0.2, speed=1.0, max_trunk_tilt=20.0)
+                           max_impulse_share=0.2, speed=1.0, max_trunk_tilt=20.0,
+                           torque_rate=0.01)
     back = ResultFile.load(dataclasses.replace(rf, spec=spec).save(tmp_path / "opts.json"))
     prob = back.problem()
     assert prob.spec == spec
     assert prob.spec.toe_angle_range == (6.0, 40.0) and prob.spec.max_impulse_share == 0.2
     assert prob.path["trunk_tilt"].params == {"max_deg": 20.0}
+    assert prob.rates.names() == ["torque_rate"] and prob.rates["torque_rate"].weight == pytest.approx(1e-4)
 
 
 def test_problem_on_another_robot_of_the_same_joints(v2, anthro):

@@ -58,6 +58,8 @@ BAD = {
     "tol inf": (["--tol", "inf"], "--tol"),
     "max-trunk-tilt 90": (["--max-trunk-tilt", "90"], "--max-trunk-tilt"),
     "max-trunk-tilt -5": (["--max-trunk-tilt", "-5"], "--max-trunk-tilt"),
+    "torque-rate 0": (["--torque-rate", "0"], "--torque-rate"),
+    "torque-rate inf": (["--torque-rate", "inf"], "--torque-rate"),
     "speeds of 5000 digits": (["--speeds", "1" + "0" * 5000], "--speeds"),
 }
 

@@ -52,8 +52,8 @@ def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monk
     _, (Jc, Hc), *_ = _node_function(prob, "flat", compile=True)
     rng = np.random.default_rng(11)
     z = 0.3 * rng.normal(size=Hf.size1_in(0))
-    lam, nu = rng.normal(size=Hf.size1_in(3)), rng.normal(size=Hf.size1_in(4))
+    lam, nu, rho = (rng.normal(size=Hf.size1_in(k)) for k in (3, 4, 5))
     args = (z, 0.4, 0.4)
-    for a, b in zip([*Jf(*args), Hf(*args, lam, nu)], [*Jc(*args), Hc(*args, lam, nu)]):
+    for a, b in zip([*Jf(*args), Hf(*args, lam, nu, rho)], [*Jc(*args), Hc(*args, lam, nu, rho)]):
         a, b = np.array(a), np.array(b)
         assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(a)))

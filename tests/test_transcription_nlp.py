@@ -12,11 +12,12 @@ from gaitopt.transcription.nlp import J_REF, transcribe
 from gaitopt.transcription.spline import PaperSpline
 
 
+@pytest.mark.parametrize("rate", [None, 0.05], ids=["", "torque-rate"])
 @pytest.mark.parametrize("gait", [gait_a, gait_b], ids=["A", "B"])
 @pytest.mark.parametrize("method", [HermiteSimpson(4), HermiteSimpson(4, grade=1), PaperSpline(4)],
                          ids=["dt", "dt-graded", "spline"])
-def test_structured_derivatives_equal_automatic(method, gait):
-    prob = gait(1.0, trunk_roll_zero=True)
+def test_structured_derivatives_equal_automatic(method, gait, rate):
+    prob = gait(1.0, trunk_roll_zero=True, torque_rate=rate)
     tp = transcribe(prob, method)
     tp.speed = 1.3  # the NLP's parameter p: derivatives at another speed than the problem's
     H = tp.solver.get_function("nlp_hess_l")
@@ -87,3 +88,35 @@ def test_first_guess_satisfies_lifting_and_integral_rows(method):
         if r.name == "flat/integral" or (r.name.startswith("spline.lift") and r.name != "spline.lift_q"):
             assert np.max(np.abs(g[r.indices()])) <= 1e-9, r.name
     assert np.all(np.array(tp.cost_terms(x0)) > 0.0)
+
+
+def test_torque_rate_term_equals_pinocchio_on_the_points():
+    """The NLP's torque-rate penalty (GaitSpec.torque_rate, lifted as rate sums) equals t_c^2 (1/d)
+    sum_i ||tau_i+1 - tau_i||^2 / dt_i over the points, the torques from Pinocchio's RNEA; from the
+    first guess the rate-sum rows hold (Ipopt starts with the guess's true penalty)."""
+    import pinocchio as pin
+
+    from gaitopt.transcription.guess import swing_trajectory
+
+    tc = 0.02
+    prob = gait_b(1.0, torque_rate=tc)
+    method = HermiteSimpson(4, grade=1)
+    tp = transcribe(prob, method)
+    method.guess_from(prob, tp.layout, swing_trajectory(prob), {})
+    tp.initialise_integrals()
+    x0 = np.clip(tp.layout.initial(), *tp.layout.bounds())
+    g = np.array(tp.g_fn(x0)).ravel()
+    for ph in prob.phases:
+        assert np.max(np.abs(g[tp.rows_of(f"{ph.name}/rate_sum")[0].indices()])) <= 1e-9
+    values, chain = tp.layout.unpack(x0), prob.biped.chain
+    data, nq, total, T_all = chain.createData(), prob.biped.dims.nq, 0.0, 0.0
+    for ph in prob.phases:
+        z, T = values[f"{ph.name}.z"], float(values[f"{ph.name}.T"].ravel()[0])
+        tau = np.array([pin.rnea(chain, data, z[:nq, i], z[nq:2 * nq, i], z[2 * nq:, i]) for i in range(z.shape[1])])
+        t = T * np.array(method.samples(prob, tp.layout.symbols(ca.MX.sym("x", tp.layout.size)))[
+            prob.phase_names().index(ph.name)].s)
+        total += np.sum(np.sum(np.diff(tau[:, 1:], axis=0) ** 2, axis=1) / np.diff(t))
+        T_all += T
+    terms = dict(zip(prob.cost_names(), np.array(tp.cost_terms(x0)).ravel()))
+    assert terms["torque_rate"] == pytest.approx(tc ** 2 * total / (prob.speed * T_all), rel=1e-9)
+    assert terms["torque_rate"] > 0 and list(terms) == ["torque_squared", "torque_rate"]

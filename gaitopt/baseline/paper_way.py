@@ -84,7 +84,7 @@ class PaperWayNLP:
         lbx, ubx = self.tp.layout.bounds()
         viol = max(np.max(np.maximum(self.tp.lbg - g, 0), initial=0), np.max(np.maximum(g - self.tp.ubg, 0), initial=0),
                    np.max(np.maximum(lbx - x, 0), initial=0), np.max(np.maximum(x - ubx, 0), initial=0))
-        return float(terms.sum()), dict(zip(self.problem.costs.names(), terms.tolist())), float(viol)
+        return float(terms.sum()), dict(zip(self.problem.cost_names(), terms.tolist())), float(viol)
 
 
 def _pack(layout: Layout, blocks: dict) -> ca.MX:

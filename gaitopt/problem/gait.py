@@ -77,6 +77,8 @@ class GaitProblem:
     path: Registry = field(default_factory=Registry)
     events: Registry = field(default_factory=Registry)
     costs: Registry = field(default_factory=Registry)
+    #: penalties on the rate of change of the accelerations (:class:`~gaitopt.problem.terms.RateCost`)
+    rates: Registry = field(default_factory=Registry)
     spec: GaitSpec = field(default_factory=GaitSpec)
     #: a term was added by hand (the problem is more than its spec: it cannot be rebuilt from it, e.g. in
     #: a worker process)
@@ -115,6 +117,10 @@ class GaitProblem:
     def has_toe_phase(self) -> bool:
         return any(p.toe_free for p in self.phases)
 
+    def cost_names(self) -> list[str]:
+        """The names of the NLP's cost terms in its order: the integral costs, then the rate penalties."""
+        return self.costs.names() + self.rates.names()
+
     def phase_names(self) -> tuple[str, ...]:
         return tuple(p.name for p in self.phases)
 
@@ -136,7 +142,7 @@ class GaitProblem:
                          for f in fields(term) if f.name != "doc")
 
         return (self.name, id(self.biped), id(self.dyn), self.phases, self.spec.structure(),
-                *(tuple(term_key(t) for t in reg) for reg in (self.path, self.events, self.costs)))
+                *(tuple(term_key(t) for t in reg) for reg in (self.path, self.events, self.costs, self.rates)))
 
     def step_fraction(self, phase_index: int, s):
         """The step's normalised time sigma in [0, 1] at phase time s in [0, 1] of phase ``phase_index``:
@@ -190,6 +196,8 @@ def problem_of(spec: GaitSpec, biped=None, dyn=None) -> GaitProblem:
     if spec.max_impulse_share is not None:
         prob.events.add(lib.impulse_share_max(biped, spec.max_impulse_share))
     prob.costs.add(lib.torque_squared())
+    if spec.torque_rate is not None:
+        prob.rates.add(lib.torque_rate(spec.torque_rate))
     return prob
 
 

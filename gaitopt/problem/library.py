@@ -11,7 +11,7 @@ import math
 import casadi as ca
 import numpy as np
 
-from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint
+from gaitopt.problem.terms import CostTerm, EventConstraint, PathConstraint, RateCost
 
 SWING_CORNERS = ("sw_sole_fl", "sw_sole_fr", "sw_sole_bl", "sw_sole_br")
 #: Back-off of the torque limits in the NLP (fraction of the limit); the verification checks the true
@@ -289,3 +289,12 @@ def impulse_share_max(biped, share: float) -> EventConstraint:
 def torque_squared() -> CostTerm:
     """Gamma' Gamma over the motorised joints (N^2.m^2), eq. (34) once divided by d."""
     return CostTerm("torque_squared", lambda c: ca.sumsqr(c.tau[1:]), doc="(1/d) int Gamma'Gamma dt (34)", check="torque_squared")
+
+
+def torque_rate(time_constant: float) -> RateCost:
+    """The rate of the motorised joints' torques, penalised with weight time_constant^2 (s^2): the NLP
+    minimises J + (t_c^2 / d) int ||dGamma/dt||^2 dt. Off by default; it damps the torques' chattering
+    at the mesh's frequency (their total variation several times their range, in directions the cost
+    hardly sees) at the price of a little J."""
+    return RateCost("torque_rate", lambda c: c.tau[1:], float(time_constant) ** 2,
+                    doc=f"(t_c^2/d) int ||dGamma/dt||^2 dt, t_c = {time_constant:g} s")

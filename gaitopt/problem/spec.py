@@ -40,7 +40,10 @@ class GaitSpec:
     max_step_width: bound on the landing toe's lateral distance (m), or None; toe_angle_range: gait B's
     final toe angle bounds (deg; None: the paper's 5..45 for gait B; gait A has none); max_impulse_share:
     optional bound I_z <= share m g T on the landing's vertical impulse, or None; max_trunk_tilt: bound on
-    the trunk's tilt from the vertical throughout the step (deg), or None.
+    the trunk's tilt from the vertical throughout the step (deg), or None; torque_rate: time constant t_c
+    (s) of a penalty t_c^2 (1/d) int ||dGamma/dt||^2 dt on the inertial torques' rate added to the NLP's
+    cost (:func:`~gaitopt.problem.library.torque_rate`), or None. It smooths the torques; the reported
+    cost J stays the paper's.
     """
 
     gait: str = "A"
@@ -52,6 +55,7 @@ class GaitSpec:
     toe_angle_range: tuple[float, float] | None = None
     max_impulse_share: float | None = None
     max_trunk_tilt: float | None = None
+    torque_rate: float | None = None
 
     def __post_init__(self):
         if self.gait not in GAIT_NAMES:
@@ -78,6 +82,11 @@ class GaitSpec:
             if not 0 < t < 90:
                 raise InputError(f"max trunk tilt must be > 0 and < 90 deg, got {self.max_trunk_tilt!r}")
             object.__setattr__(self, "max_trunk_tilt", t)
+        if self.torque_rate is not None:
+            r = finite_number(self.torque_rate, "torque_rate")
+            if not 0 < r <= 1:
+                raise InputError(f"torque rate time constant must be > 0 and at most 1 s, got {self.torque_rate!r}")
+            object.__setattr__(self, "torque_rate", r)
         rng = self.toe_angle_range
         if self.gait == "A" and rng is not None:
             raise InputError("a final toe angle range applies only to a gait with a toe phase (gait A has none)")

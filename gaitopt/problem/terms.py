@@ -173,6 +173,20 @@ class CostTerm:
 
 
 @dataclass
+class RateCost:
+    """weight * (1/d) * sum_phases int ||d fn(ctx)/dt||^2 dt: a penalty on the rate of change of a
+    vector fn of one point (e.g. the torques), evaluated on each phase's points as
+    sum_i ||fn_i+1 - fn_i||^2 / (t_i+1 - t_i). Phases are not coupled: a jump at a phase junction is
+    free. ``weight`` in s^2 when fn is a torque: the NLP then minimises J + weight (1/d) int
+    ||dGamma/dt||^2 dt, in J's units (N^2.m.s)."""
+
+    name: str
+    fn: Callable[[NodeContext], ca.SX]
+    weight: float
+    doc: str = ""
+
+
+@dataclass
 class Registry:
     """Terms by name, in insertion order; adding a name twice is an error."""
 

@@ -170,7 +170,7 @@ class ResultFile:
             max_violation=float(rep.max_violation),
             violations={k: {"value": v.value, "where": v.where} for k, v in rep.violations.items()},
             failed=tuple(rep.failed()), solver=solver,
-            constraints={"path": prob.path.names(), "events": prob.events.names(), "costs": prob.costs.names()},
+            constraints={"path": prob.path.names(), "events": prob.events.names(), "costs": prob.cost_names()},
             provenance=provenance())
 
     @classmethod

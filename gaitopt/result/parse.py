@@ -30,7 +30,8 @@ V1_OPTIONS = ("clearance", "trunk_roll_zero", "max_step_width", "impactless", "t
 #: convert a string "0.3" or a boolean where a number belongs
 SPEC_TYPES = {"gait": "string", "speed": "number", "impactless": "bool", "clearance": "number",
               "trunk_roll_zero": "bool", "max_step_width": "number", "toe_angle_range": "pair",
-              "max_impulse_share": "number", "max_trunk_tilt": "number"}
+              "max_impulse_share": "number", "max_trunk_tilt": "number",
+              "torque_rate": "number"}
 
 
 def parse_result(cls, d, r: Reader):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from gaitopt.analysis.smoothness import result_torque_variation
 from gaitopt.result.file import ResultFile
 
 
@@ -27,6 +28,9 @@ def summary(rf: ResultFile) -> str:
     ]
     worst = sorted(rf.violations.items(), key=lambda kv: -(kv[1]["value"] or 0.0))[:3]
     lines += [f"    {k}: {v['value']:.2e} at {v['where']}" for k, v in worst]
+    if rf.trajectory is not None and len(rf.trajectory.t) > 1:
+        w = result_torque_variation(rf).worst(2)
+        lines.append("  torques' total variation / range (worst): " + ", ".join(f"{j} {r:.1f}" for j, r in w))
     if rf.failed:
         lines.append(f"  FAILED: {', '.join(rf.failed)}")
     return "\n".join(lines)

@@ -84,6 +84,9 @@ def add_parser(subparsers) -> None:
                    help="bound the step width (lateral distance between the toes at landing), m")
     p.add_argument("--max-trunk-tilt", type=str, default=None, metavar="DEG",
                    help="bound the trunk's tilt from the vertical (pitch and roll together) throughout the step, deg")
+    p.add_argument("--torque-rate", type=str, default=None, metavar="SECONDS",
+                   help="smooth the torques: add t_c^2 (1/d) int |dGamma/dt|^2 dt to the NLP's cost, t_c in s "
+                        "(e.g. 0.01); the reported J stays the paper's")
     p.add_argument("--guess", type=str, default=None, metavar="RESULT",
                    help="warm-start from this result file (any speed or mesh, the same robot's joints) of the same "
                         "gait, or of gait A for gait B (retimed with the heel rising): dt from it, no splines and "
@@ -114,7 +117,8 @@ def parse_spec(args):
     opts = dict(clearance=_float(args.clearance, "--clearance"), trunk_roll_zero=args.trunk_roll_zero,
                 impactless=args.impactless, toe_angle_range=toe,
                 max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"),
-                max_trunk_tilt=None if args.max_trunk_tilt is None else _float(args.max_trunk_tilt, "--max-trunk-tilt"))
+                max_trunk_tilt=None if args.max_trunk_tilt is None else _float(args.max_trunk_tilt, "--max-trunk-tilt"),
+                torque_rate=None if args.torque_rate is None else _float(args.torque_rate, "--torque-rate"))
     try:
         return GaitSpec(gait, speed, **opts)
     except InputError as e:

@@ -55,6 +55,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--max-step-width", type=float, default=None, metavar="W", help="bound the step width, m")
     p.add_argument("--max-trunk-tilt", type=float, default=None, metavar="DEG",
                    help="bound the trunk's tilt from the vertical throughout the step, deg")
+    p.add_argument("--torque-rate", type=float, default=None, metavar="SECONDS",
+                   help="smooth the torques: add t_c^2 (1/d) int |dGamma/dt|^2 dt to the NLP's cost, t_c in s")
     p.set_defaults(handler=run_sweep_cmd)
 
     q = subparsers.add_parser("plot-sweep", help="draw Figs. 9 and 10 from a sweep CSV",
@@ -169,14 +171,17 @@ def config_from_args(args):
         raise InputError(f"--out is empty: {args.out!r}")
     out = Path(args.out) if args.out else repo_root() / "results" / "sweep"
     _check_out(out)
-    options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
-    if args.max_trunk_tilt is not None:  # only when given: a sweep without it keeps its settings
-        from gaitopt.problem.spec import GaitSpec
+    from gaitopt.problem.spec import GaitSpec
 
+    options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
+    for flag, key in (("--max-trunk-tilt", "max_trunk_tilt"), ("--torque-rate", "torque_rate")):
+        value = getattr(args, key)
+        if value is None:  # only when given: a sweep without it keeps its settings
+            continue
         try:  # the spec's own check, once here rather than a failed point each
-            options["max_trunk_tilt"] = GaitSpec(max_trunk_tilt=args.max_trunk_tilt).max_trunk_tilt
+            options[key] = getattr(GaitSpec(**{key: value}), key)
         except InputError as e:
-            raise InputError(f"--max-trunk-tilt: {e}") from None
+            raise InputError(f"{flag}: {e}") from None
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
                        stop_after, tol, seeds, args.compile, refine, grade, args.revisit, args.method)
 

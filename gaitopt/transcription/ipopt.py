@@ -186,7 +186,7 @@ def solve(tp: "Transcribed", x0: np.ndarray | None = None, lam_g0=None, lam_x0=N
     values = tp.layout.unpack(xs)
     slack = max([float(np.max(v)) for k, v in values.items() if k.startswith("elastic.")], default=0.0)
     return NLPResult(values, xs, np.array(sol["lam_g"]).ravel(), float(terms.sum()),
-                     dict(zip(tp.problem.costs.names(), terms.tolist())), bool(st["success"]),
+                     dict(zip(tp.problem.cost_names(), terms.tolist())), bool(st["success"]),
                      str(st["return_status"]), int(st["iter_count"]), wall, float(viol),
                      np.array(sol["lam_x"]).ravel(),
                      {k: v for k, v in st.items() if k.startswith(("n_call_", "t_wall_", "t_proc_"))}, slack)

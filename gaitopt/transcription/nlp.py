@@ -3,6 +3,7 @@
 The NLP (scaled variables x = decision / scale):
 
     minimise   J(x) / J_ref,     J = (1/d) sum_terms w_term sum_phases T_p sum_i weights_i L_term(point_i)
+                                     + (1/d) sum_rate_terms sum_phases R_term,p / T_p
     subject to lbg <= g(x) <= ubg,  lbx <= x <= ubx,
 
 with d = v T (imposed by the ``speed`` event; v is the NLP's parameter p, so that one transcription
@@ -26,16 +27,17 @@ import numpy as np
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.transcription.blocks import IMPULSE, V_PLUS, integral_block
 from gaitopt.transcription.compiled import compile_functions
+from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
+from gaitopt.transcription.rates import (ROW_SCALE, gauss_newton, jacobian_row, point_weights, rate_block, rate_outputs,
+                                         rate_sums)
 
 if TYPE_CHECKING:
     from gaitopt.problem.gait import GaitProblem
     from gaitopt.transcription.base import Method
 
 J_REF = 1000.0  # N^2.m.s, cost scale: the paper's costs are a few thousand
-#: an elastic slack starts this far (scaled units) above what the initial guess violates its row by
-ELASTIC_START = float(__import__("os").environ.get("ELASTIC_START", "1.0"))
 @dataclass
 class RowBlock:
     """Rows of g: ``size`` rows from ``start``, repeated ``count`` times every ``stride`` rows (path terms
@@ -63,7 +65,7 @@ class Transcribed:
     lbg: np.ndarray
     ubg: np.ndarray
     rows: list[RowBlock]
-    cost_terms_p: ca.Function  # (x, p) -> per-term cost values (N^2.m.s), in problem.costs order
+    cost_terms_p: ca.Function  # (x, p) -> per-term cost values (N^2.m.s), in problem.cost_names() order
     g_p: ca.Function  # (x, p) -> scaled g
     build_time: float = 0.0
     #: "<phase>.integral" -> Function x -> the quadrature its integral variables must equal
@@ -124,24 +126,15 @@ class Transcribed:
         x0 = np.clip(self.layout.initial(), *self.layout.bounds())  # as solve() will start
         for name, quad in self.quadratures.items():
             self.layout.set_initial(name, np.array(quad(x0)))
-        if self.elastic:  # slacks just large enough that the start satisfies the elastic rows, plus 0.01
+        if self.elastic:  # slacks just large enough that the start satisfies the elastic rows
             names, rows_fn = self.elastic
-            g = np.array(rows_fn(x0, self.p)).ravel()
-            k = 0
-            for name in names:
-                term = self.problem.events[name]
-                blk = self.layout.blocks[elastic_block(name)]
-                lo, hi, sc = bounds_vector(term, blk.size)
-                gi = g[k:k + blk.size]
-                need = np.where(np.isfinite(lo / sc), lo / sc - gi, gi - hi / sc)
-                self.layout.set_initial(elastic_block(name), np.maximum(need, 0.0) + ELASTIC_START)
-                k += blk.size
+            initial_slacks(self.problem, self.layout, names, np.array(rows_fn(x0, self.p)).ravel())
 
 
 def _node_function(problem, phase_name: str, compile: bool = False):
-    """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term), its Jacobian
-    and Hessian Functions (compiled to C if ``compile``, see :mod:`gaitopt.transcription.compiled`),
-    the term blocks within g and the scaled bounds of one point."""
+    """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term, y of the rate
+    terms), its Jacobian and Hessian Functions (compiled to C if ``compile``, see
+    :mod:`gaitopt.transcription.compiled`), the term blocks within g and the scaled bounds of one point."""
     dyn, nq = problem.dyn, problem.biped.dims.nq
     z, s, sigma = ca.SX.sym("z", 3 * nq), ca.SX.sym("s"), ca.SX.sym("sigma")
     ctx = NodeContext(dyn, z[:nq], z[nq:2 * nq], z[2 * nq:], s, sigma)
@@ -159,14 +152,16 @@ def _node_function(problem, phase_name: str, compile: bool = False):
         off += e.numel()
     costs = [ca.SX(term.fn(ctx)) if term.applies(phase_name) else ca.SX(0) for term in problem.costs]
     g, L = ca.vertcat(*g), ca.vertcat(*costs)
-    F = ca.Function(f"node_{phase_name}", [z, s, sigma], [g, L], ["z", "s", "sigma"], ["g", "L"])
-    lam, nu = ca.SX.sym("lam", g.numel()), ca.SX.sym("nu", L.numel())
-    H = ca.hessian(ca.dot(lam, g) + ca.dot(nu, L), z)[0]
-    Hf = ca.Function(f"node_hess_{phase_name}", [z, s, sigma, lam, nu], [H])
-    Jf = ca.Function(f"node_jac_{phase_name}", [z, s, sigma], [ca.jacobian(g, z), ca.jacobian(L, z)])
+    y, ysizes = rate_outputs(problem, ctx)
+    F = ca.Function(f"node_{phase_name}", [z, s, sigma], [g, L, y], ["z", "s", "sigma"], ["g", "L", "y"])
+    lam, nu, rho = ca.SX.sym("lam", g.numel()), ca.SX.sym("nu", L.numel()), ca.SX.sym("rho", y.numel())
+    H = ca.hessian(ca.dot(lam, g) + ca.dot(nu, L) + ca.dot(rho, y), z)[0]
+    Hf = ca.Function(f"node_hess_{phase_name}", [z, s, sigma, lam, nu, rho], [H])
+    Jf = ca.Function(f"node_jac_{phase_name}", [z, s, sigma],
+                     [ca.jacobian(g, z), ca.jacobian(L, z), ca.jacobian(y, z)])
     if compile:
         Jf, Hf = compile_functions([Jf, Hf])
-    return F, (Jf, Hf), blocks, np.concatenate(lb), np.concatenate(ub)
+    return F, (Jf, Hf), blocks, np.concatenate(lb), np.concatenate(ub), ysizes
 
 
 class _Rows:
@@ -192,20 +187,24 @@ def _declare_common(problem, layout, elastic: bool) -> list[str]:
     ``elastic`` the elastic terms' slacks (their names returned)."""
     mg = problem.biped.mass * problem.biped.gravity
     ncost = len(problem.costs.names())
+    nrate = len(problem.rates.names())
     for ph in problem.phases:
         layout.add(integral_block(ph.name), (ncost, 1), 0.0 if ncost else -np.inf, np.inf, 0.0, 1e4)
+        if nrate:
+            layout.add(rate_block(ph.name), (nrate, 1), 0.0, np.inf, 0.0, ROW_SCALE)
     layout.add(V_PLUS, (problem.biped.dims.nv_float, 1), -20.0, 20.0, 0.0, 1.0)
     layout.add(IMPULSE, (6, 1), -mg, mg, 0.0, 10.0)
-    return _declare_elastic(problem, layout) if elastic else []
+    return declare_elastic(problem, layout) if elastic else []
 
 
 def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures) -> _PointBlock | None:
-    """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views) and its
-    integral rows; the per-point derivative pieces if its points are a layout block."""
-    F, (Jf, Hf), blocks, lb, ub = _node_function(problem, ps.name, compile)
+    """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views), its
+    integral rows and its rate-sum rows (:mod:`gaitopt.transcription.rates`); the per-point derivative
+    pieces if its points are a layout block."""
+    F, (Jf, Hf), blocks, lb, ub, sizes = _node_function(problem, ps.name, compile)
     n = len(ps.s)
     sigma = problem.step_fraction(ip, ps.s)
-    G, L = F.map(n, "serial")(ca.vertcat(ps.Q, ps.V, ps.A), ca.DM(ps.s).T, ca.DM(sigma).T)
+    G, L, Y = F.map(n, "serial")(ca.vertcat(ps.Q, ps.V, ps.A), ca.DM(ps.s).T, ca.DM(sigma).T)
     structured = ps.z_block is not None
     lbn, ubn = np.tile(lb[:, None], n), np.tile(ub[:, None], n)
     ends = [i for i in range(n) if (ip == 0 and i == 0) or (ip == nph - 1 and i == n - 1)]
@@ -221,7 +220,13 @@ def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures)
     integral, quad = var[integral_block(ps.name)], ca.mtimes(L, ca.DM(ps.weights))
     quadratures[integral_block(ps.name)] = ca.Function(f"quad_{ps.name}", [x], [quad])
     istart = rows.push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
-    return _PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral) if structured else None
+    rstart, rsum = None, None
+    if sizes:
+        rsum, R = var[rate_block(ps.name)], rate_sums(Y, np.diff(ps.s), sizes)
+        quadratures[rate_block(ps.name)] = ca.Function(f"rates_{ps.name}", [x], [R])
+        rstart = rows.push(f"{ps.name}/rate_sum", (rsum - R) / ROW_SCALE, 0.0, 0.0, "equality", structured)
+    return (_PointBlock(Jf, Hf, F, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral, rstart, sizes,
+                        rsum) if structured else None)
 
 
 def _event_rows(problem, ectx, var, elastic, elastic_scale, rows: _Rows):
@@ -272,7 +277,8 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
 
     d = speed * T_total
     terms = ca.vertcat(*[term.weight * sum(ps.T * var[integral_block(ps.name)][j] for ps in samples) / d
-                         for j, term in enumerate(problem.costs)])
+                         for j, term in enumerate(problem.costs)],
+                       *[sum(var[rate_block(ps.name)][k] / ps.T for ps in samples) / d for k in range(len(problem.rates.names()))])
     J = ca.sum1(terms) / J_REF + penalty
     gx = ca.vertcat(*rows.g)
     relay = IterationRelay(f"live_{problem.name}_{method.name}", x.numel(), gx.numel())
@@ -292,31 +298,6 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     return tp
 
 
-def elastic_block(term: str) -> str:
-    """The layout block of an elastic event term's slacks (one per row, in the term's scaled units)."""
-    return f"elastic.{term}"
-
-
-def _declare_elastic(problem, layout) -> list[str]:
-    """Declare the slack block of every elastic event term (``term.elastic`` set: a one-sided term whose
-    violation is penalised in the cost instead of forbidden, an exact penalty when the weight exceeds
-    the term's multiplier); its size from the term evaluated on placeholder symbols."""
-    names = []
-    d = problem.biped.dims
-    for term in problem.events:
-        if getattr(term, "elastic", None) is None:
-            continue
-        lo, hi, _ = bounds_vector(term, 1)
-        if np.isfinite(lo).any() == np.isfinite(hi).any():
-            raise ValueError(f"elastic event {term.name!r} must be bounded on one side only")
-        syms = [ca.MX.sym(n, k) for n, k in (("q", d.nq), ("v", d.nq), ("V", d.nv_float), ("I", 6),
-                                             ("q0", d.nq), ("v0", d.nq), ("T", 1))]
-        n = ca.vec(term.fn(EventContext(problem.dyn, *syms, speed=1.0))).numel()
-        layout.add(elastic_block(term.name), (n, 1), 0.0, np.inf, 0.0, 1.0)
-        names.append(term.name)
-    return names
-
-
 def _bind(fn: ca.Function, p) -> ca.Function:
     """x -> fn(x, p)."""
     x = ca.MX.sym("x", fn.size1_in(0))
@@ -328,10 +309,12 @@ class _PointBlock:
     """The per-point pieces of one structured phase: its Jacobian and Hessian Functions, the layout
     block of its points' z (nz, n), its points' phase times s and step fractions sigma (n,), the start
     row of its path block and of its integral rows, the rows per point ng, the quadrature weights (n,)
-    and its integral variables (symbolic)."""
+    and its integral variables (symbolic); the start row of its rate rows (None without rate terms)
+    and each rate term's size (:mod:`gaitopt.transcription.rates`)."""
 
     jac: ca.Function
     hess: ca.Function
+    node: ca.Function
     z_block: str
     s: np.ndarray
     sigma: np.ndarray
@@ -341,6 +324,16 @@ class _PointBlock:
     integral_start: int
     weights: np.ndarray
     integral: ca.MX
+    rate_start: int | None = None
+    rate_sizes: list = field(default_factory=list)
+    rate_sum: ca.MX | None = None  #: the phase's rate sums r_k (symbolic)
+
+    def rate_pieces(self, z):
+        """(dy/dz at each point, rho (sum ny, n)) of the rate terms at the points' z (nz, n)."""
+        _, _, Y = self.node.map(self.n, "serial")(z, ca.DM(self.s).T, ca.DM(self.sigma).T)
+        JY = self.jac.map(self.n, "serial")(z, ca.DM(self.s).T, ca.DM(self.sigma).T)[2]
+        m = z.shape[0]
+        return [JY[:, i * m:(i + 1) * m] for i in range(self.n)], point_weights(Y, np.diff(self.s))
 
 
 def _hessian(x, p, J, ng, rest, points: list[_PointBlock], layout) -> ca.Function:
@@ -348,7 +341,9 @@ def _hessian(x, p, J, ng, rest, points: list[_PointBlock], layout) -> ca.Functio
 
     Per-point part: for each structured phase, the path rows of point i and its cost integrands only
     depend on that point's z_i = D x_i (D the block's scales), so their Hessian is
-    sum_i D H_i(z_i, lam_i, -mu w_i) D, one SX Function mapped over the points and placed block-diagonally.
+    sum_i D H_i(z_i, lam_i, -mu w_i) D, one SX Function mapped over the points and placed block-diagonally;
+    the rate-sum rows add their per-point part through H_i's multipliers rho and their coupling of
+    neighbouring points as a block-tridiagonal term (:mod:`gaitopt.transcription.rates`).
     The rest (collocation, events, cost) is differentiated by CasADi on its own, smaller graph.
     """
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
@@ -362,13 +357,25 @@ def _hessian(x, p, J, ng, rest, points: list[_PointBlock], layout) -> ca.Functio
         lam = ca.reshape(lam_g[pb.path_start:pb.path_start + n * pb.ng], pb.ng, n)
         mu = lam_g[pb.integral_start:pb.integral_start + pb.hess.size1_in(4)] / 1e4
         nu = -ca.mtimes(mu, ca.DM(pb.weights).T)  # (ncost, n): d/dL of the integral rows
-        Hn = pb.hess.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T, lam, nu)
+        if pb.rate_start is None:
+            rho, gn = ca.MX(0, n), 0
+        else:  # the rate rows' multipliers: per point (rho), and the points' coupling (Gauss-Newton's term)
+            mu_r = -lam_g[pb.rate_start:pb.rate_start + len(pb.rate_sizes)] / ROW_SCALE
+            JY, w = pb.rate_pieces(var[pb.z_block])
+            rho = ca.vertcat(*[mu_r[t] * w[k:k + m_, :] for t, (k, m_) in enumerate(_offsets(pb.rate_sizes))])
+            gn = gauss_newton(JY, np.diff(pb.s), pb.rate_sizes, mu_r)
+        Hn = pb.hess.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T, lam, nu, rho)
         m = blk.shape[0]
-        bd = ca.diagcat(*[Hn[:, i * m:(i + 1) * m] for i in range(n)])
+        bd = ca.diagcat(*[Hn[:, i * m:(i + 1) * m] for i in range(n)]) + gn
         P = _selection(blk, x.numel())
         H = H + ca.mtimes(P.T, ca.mtimes(bd, P))
     return ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
                        ["triu_hess_gamma_x_x"])
+
+
+def _offsets(sizes):
+    """(start, size) of each block of consecutive sizes."""
+    return list(zip(np.cumsum([0, *sizes[:-1]]).tolist(), sizes))
 
 
 def _selection(blk, nx: int) -> ca.DM:
@@ -386,10 +393,13 @@ def _jacobian(x, p, gx, rows, rest, points: list[_PointBlock], layout) -> ca.Fun
     for pb in points:
         blk, n = layout.blocks[pb.z_block], pb.n
         P = _selection(blk, x.numel())
-        Jg, JL = pb.jac.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T)
+        Jg, JL, _ = pb.jac.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T)
         m = blk.shape[0]
         parts[pb.path_start] = ca.mtimes(ca.diagcat(*[Jg[:, i * m:(i + 1) * m] for i in range(n)]), P)
         wJL = ca.horzcat(*[-pb.weights[i] * JL[:, i * m:(i + 1) * m] for i in range(n)])
         parts[pb.integral_start] = (ca.jacobian(pb.integral, x) + ca.mtimes(wJL, P)) / 1e4
+        if pb.rate_start is not None:
+            JY, w = pb.rate_pieces(var[pb.z_block])
+            parts[pb.rate_start] = (ca.jacobian(pb.rate_sum, x) - ca.mtimes(jacobian_row(JY, w, pb.rate_sizes), P)) / ROW_SCALE
     blocks = [parts[r.start] for r in rows if r.kind != "path-term"]
     return ca.Function("jac_g", [x, p], [gx, ca.vertcat(*blocks)], ["x", "p"], ["g", "jac_g_x"])

@@ -103,3 +103,22 @@ def test_the_bounds_themselves_are_accepted(tmp_path, monkeypatch, capsys):
     assert {r["nodes"] for r in rows} == {"200"}
     # every start there is for gait A alone: cold and the 4 cold first guesses, then continuation too
     assert [r["starts"].count("=") for r in rows] == [5, 6, 6, 6]
+
+
+def test_spec_options_reach_every_point_only_when_given(tmp_path):
+    """--max-trunk-tilt and --torque-rate go into the sweep's options (and so into every point's GaitSpec)
+    only when given: a sweep without them keeps the settings it was started with."""
+    import argparse
+
+    from gaitopt.sweep.cli import add_parser, config_from_args
+    from gaitopt.sweep.tasks import spec_of
+
+    parser = argparse.ArgumentParser()
+    add_parser(parser.add_subparsers())
+    base = ["sweep", "--gaits", "B", "--speeds", "1.0", "--out", str(tmp_path / "s")]
+    plain = config_from_args(parser.parse_args(base))
+    assert "torque_rate" not in plain.options and "max_trunk_tilt" not in plain.options
+    cfg = config_from_args(parser.parse_args([*base, "--torque-rate", "0.02", "--max-trunk-tilt", "15"]))
+    spec = spec_of("B", 1.0, cfg.options)
+    assert (spec.torque_rate, spec.max_trunk_tilt) == (0.02, 15.0)
+    assert spec.problem().rates.names() == ["torque_rate"]

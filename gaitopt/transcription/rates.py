@@ -35,9 +35,10 @@ def rate_block(phase: str) -> str:
 
 
 def rate_outputs(problem, ctx) -> tuple[ca.SX, list[int]]:
-    """Every rate term's y = sqrt(w_k) fn_k at one point (stacked) and each term's size: R_k then carries
-    its weight, and the lifted r_k is in the cost's units (N^2.m^2.s for a torque rate), as the cost
-    integrals are, which keeps the rows (r_k - R_k) / 1e4 scaled alike."""
+    """Every rate term's y = sqrt(w_k) fn_k at one point (stacked) and each term's size. R_k then carries
+    its weight (N^2.m^2.s^2 for a torque rate; its cost is R_k / (T d)), so that r_k is of the cost
+    integrals' magnitude and the rows (r_k - R_k) / 1e4 are scaled alike. (Lifted unweighted, R of gait
+    B's toe subphase is ~1e8 and Ipopt diverged.)"""
     ys = [math.sqrt(term.weight) * ca.vec(term.fn(ctx)) for term in problem.rates]
     return (ca.vertcat(*ys) if ys else ca.SX(0, 1)), [y.numel() for y in ys]
 

@@ -44,10 +44,12 @@ def test_missing_compiler_is_a_one_line_error(tmp_path, monkeypatch):
     assert list(tmp_path.glob("nodes_*.so")) == []
 
 
-def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monkeypatch):
-    """The real per-point Jacobian and Hessian of gait A (~30 s of gcc, once per session)."""
+@pytest.mark.parametrize("rate", [None, 0.02], ids=["", "torque-rate"])
+def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monkeypatch, rate):
+    """The real per-point Jacobian and Hessian of gait A (~30 s of gcc each, once per session), without and
+    with the torque-rate term (its outputs y and multipliers rho)."""
     monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
-    prob = gait_a(1.0)
+    prob = gait_a(1.0, torque_rate=rate)
     _, (Jf, Hf), *_ = _node_function(prob, "flat")
     _, (Jc, Hc), *_ = _node_function(prob, "flat", compile=True)
     rng = np.random.default_rng(11)
@@ -56,4 +58,4 @@ def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monk
     args = (z, 0.4, 0.4)
     for a, b in zip([*Jf(*args), Hf(*args, lam, nu, rho)], [*Jc(*args), Hc(*args, lam, nu, rho)]):
         a, b = np.array(a), np.array(b)
-        assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(a)))
+        assert np.max(np.abs(a - b), initial=0.0) <= 1e-12 * max(1.0, np.max(np.abs(a), initial=0.0))  # y: 0 x nz

@@ -77,7 +77,7 @@ class GaitProblem:
     path: Registry = field(default_factory=Registry)
     events: Registry = field(default_factory=Registry)
     costs: Registry = field(default_factory=Registry)
-    #: penalties on the rate of change of the accelerations (:class:`~gaitopt.problem.terms.RateCost`)
+    #: penalties on the rate of change of a per-point vector, e.g. the torques (:class:`~gaitopt.problem.terms.RateCost`)
     rates: Registry = field(default_factory=Registry)
     spec: GaitSpec = field(default_factory=GaitSpec)
     #: a term was added by hand (the problem is more than its spec: it cannot be rebuilt from it, e.g. in

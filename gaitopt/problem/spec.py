@@ -41,7 +41,7 @@ class GaitSpec:
     final toe angle bounds (deg; None: the paper's 5..45 for gait B; gait A has none); max_impulse_share:
     optional bound I_z <= share m g T on the landing's vertical impulse, or None; max_trunk_tilt: bound on
     the trunk's tilt from the vertical throughout the step (deg), or None; torque_rate: time constant t_c
-    (s) of a penalty t_c^2 (1/d) int ||dGamma/dt||^2 dt on the inertial torques' rate added to the NLP's
+    (s) of a penalty t_c^2 (1/d) int ||dGamma/dt||^2 dt on the torques' rate (at the points) added to the NLP's
     cost (:func:`~gaitopt.problem.library.torque_rate`), or None. It smooths the torques; the reported
     cost J stays the paper's.
     """

@@ -50,12 +50,14 @@ def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monk
     with the torque-rate term (its outputs y and multipliers rho)."""
     monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
     prob = gait_a(1.0, torque_rate=rate)
-    _, (Jf, Hf), *_ = _node_function(prob, "flat")
-    _, (Jc, Hc), *_ = _node_function(prob, "flat", compile=True)
+    _, (Jf, Hf), *_, rates = _node_function(prob, "flat")
+    _, (Jc, Hc), *_, rates_c = _node_function(prob, "flat", compile=True)
+    assert (rates is None) == (rate is None)
     rng = np.random.default_rng(11)
     z = 0.3 * rng.normal(size=Hf.size1_in(0))
     lam, nu, rho = (rng.normal(size=Hf.size1_in(k)) for k in (3, 4, 5))
     args = (z, 0.4, 0.4)
-    for a, b in zip([*Jf(*args), Hf(*args, lam, nu, rho)], [*Jc(*args), Hc(*args, lam, nu, rho)]):
+    extra, extra_c = ([*rates[0](*args)], [*rates_c[0](*args)]) if rates else ([], [])
+    for a, b in zip([*Jf(*args), Hf(*args, lam, nu, rho), *extra], [*Jc(*args), Hc(*args, lam, nu, rho), *extra_c]):
         a, b = np.array(a), np.array(b)
-        assert np.max(np.abs(a - b), initial=0.0) <= 1e-12 * max(1.0, np.max(np.abs(a), initial=0.0))  # y: 0 x nz
+        assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(a)))

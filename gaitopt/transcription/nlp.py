@@ -134,7 +134,8 @@ class Transcribed:
 def _node_function(problem, phase_name: str, compile: bool = False):
     """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term, y of the rate
     terms), its Jacobian and Hessian Functions (compiled to C if ``compile``, see
-    :mod:`gaitopt.transcription.compiled`), the term blocks within g and the scaled bounds of one point."""
+    :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point, and
+    with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y), else None."""
     dyn, nq = problem.dyn, problem.biped.dims.nq
     z, s, sigma = ca.SX.sym("z", 3 * nq), ca.SX.sym("s"), ca.SX.sym("sigma")
     ctx = NodeContext(dyn, z[:nq], z[nq:2 * nq], z[2 * nq:], s, sigma)
@@ -157,11 +158,14 @@ def _node_function(problem, phase_name: str, compile: bool = False):
     lam, nu, rho = ca.SX.sym("lam", g.numel()), ca.SX.sym("nu", L.numel()), ca.SX.sym("rho", y.numel())
     H = ca.hessian(ca.dot(lam, g) + ca.dot(nu, L) + ca.dot(rho, y), z)[0]
     Hf = ca.Function(f"node_hess_{phase_name}", [z, s, sigma, lam, nu, rho], [H])
-    Jf = ca.Function(f"node_jac_{phase_name}", [z, s, sigma],
-                     [ca.jacobian(g, z), ca.jacobian(L, z), ca.jacobian(y, z)])
+    Jf = ca.Function(f"node_jac_{phase_name}", [z, s, sigma], [ca.jacobian(g, z), ca.jacobian(L, z)])
+    fns = [Jf, Hf]
+    if ysizes:  # y and its Jacobian alone: what the rate rows' derivatives need, not the path rows' too
+        fns.append(ca.Function(f"node_rate_{phase_name}", [z, s, sigma], [y, ca.jacobian(y, z)]))
     if compile:
-        Jf, Hf = compile_functions([Jf, Hf])
-    return F, (Jf, Hf), blocks, np.concatenate(lb), np.concatenate(ub), ysizes
+        fns = compile_functions(fns)
+    rates = (fns[2], ysizes) if ysizes else None
+    return F, (fns[0], fns[1]), blocks, np.concatenate(lb), np.concatenate(ub), rates
 
 
 class _Rows:
@@ -201,7 +205,7 @@ def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures)
     """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views), its
     integral rows and its rate-sum rows (:mod:`gaitopt.transcription.rates`); the per-point derivative
     pieces if its points are a layout block."""
-    F, (Jf, Hf), blocks, lb, ub, sizes = _node_function(problem, ps.name, compile)
+    F, (Jf, Hf), blocks, lb, ub, rates = _node_function(problem, ps.name, compile)
     n = len(ps.s)
     sigma = problem.step_fraction(ip, ps.s)
     G, L, Y = F.map(n, "serial")(ca.vertcat(ps.Q, ps.V, ps.A), ca.DM(ps.s).T, ca.DM(sigma).T)
@@ -220,13 +224,13 @@ def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures)
     integral, quad = var[integral_block(ps.name)], ca.mtimes(L, ca.DM(ps.weights))
     quadratures[integral_block(ps.name)] = ca.Function(f"quad_{ps.name}", [x], [quad])
     istart = rows.push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
-    rstart, rsum = None, None
-    if sizes:
-        rsum, R = var[rate_block(ps.name)], rate_sums(Y, np.diff(ps.s), sizes)
+    pb = _PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral)
+    if rates is not None:
+        pb.rate, pb.rate_sizes = rates
+        pb.rate_sum, R = var[rate_block(ps.name)], rate_sums(Y, np.diff(ps.s), pb.rate_sizes)
         quadratures[rate_block(ps.name)] = ca.Function(f"rates_{ps.name}", [x], [R])
-        rstart = rows.push(f"{ps.name}/rate_sum", (rsum - R) / ROW_SCALE, 0.0, 0.0, "equality", structured)
-    return (_PointBlock(Jf, Hf, F, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral, rstart, sizes,
-                        rsum) if structured else None)
+        pb.rate_start = rows.push(f"{ps.name}/rate_sum", (pb.rate_sum - R) / ROW_SCALE, 0.0, 0.0, "equality", structured)
+    return pb if structured else None
 
 
 def _event_rows(problem, ectx, var, elastic, elastic_scale, rows: _Rows):
@@ -309,12 +313,12 @@ class _PointBlock:
     """The per-point pieces of one structured phase: its Jacobian and Hessian Functions, the layout
     block of its points' z (nz, n), its points' phase times s and step fractions sigma (n,), the start
     row of its path block and of its integral rows, the rows per point ng, the quadrature weights (n,)
-    and its integral variables (symbolic); the start row of its rate rows (None without rate terms)
-    and each rate term's size (:mod:`gaitopt.transcription.rates`)."""
+    and its integral variables (symbolic); with rate terms (:mod:`gaitopt.transcription.rates`), the
+    per-point Function z, s, sigma -> (y, dy/dz), each term's size of y, the start row of the rate rows
+    and the rate sums r_k (symbolic)."""
 
     jac: ca.Function
     hess: ca.Function
-    node: ca.Function
     z_block: str
     s: np.ndarray
     sigma: np.ndarray
@@ -324,14 +328,14 @@ class _PointBlock:
     integral_start: int
     weights: np.ndarray
     integral: ca.MX
-    rate_start: int | None = None
+    rate: ca.Function | None = None
     rate_sizes: list = field(default_factory=list)
-    rate_sum: ca.MX | None = None  #: the phase's rate sums r_k (symbolic)
+    rate_start: int | None = None
+    rate_sum: ca.MX | None = None
 
     def rate_pieces(self, z):
         """(dy/dz at each point, rho (sum ny, n)) of the rate terms at the points' z (nz, n)."""
-        _, _, Y = self.node.map(self.n, "serial")(z, ca.DM(self.s).T, ca.DM(self.sigma).T)
-        JY = self.jac.map(self.n, "serial")(z, ca.DM(self.s).T, ca.DM(self.sigma).T)[2]
+        Y, JY = self.rate.map(self.n, "serial")(z, ca.DM(self.s).T, ca.DM(self.sigma).T)
         m = z.shape[0]
         return [JY[:, i * m:(i + 1) * m] for i in range(self.n)], point_weights(Y, np.diff(self.s))
 
@@ -393,7 +397,7 @@ def _jacobian(x, p, gx, rows, rest, points: list[_PointBlock], layout) -> ca.Fun
     for pb in points:
         blk, n = layout.blocks[pb.z_block], pb.n
         P = _selection(blk, x.numel())
-        Jg, JL, _ = pb.jac.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T)
+        Jg, JL = pb.jac.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T)
         m = blk.shape[0]
         parts[pb.path_start] = ca.mtimes(ca.diagcat(*[Jg[:, i * m:(i + 1) * m] for i in range(n)]), P)
         wJL = ca.horzcat(*[-pb.weights[i] * JL[:, i * m:(i + 1) * m] for i in range(n)])

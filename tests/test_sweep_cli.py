@@ -117,8 +117,9 @@ def test_spec_options_reach_every_point_only_when_given(tmp_path):
     add_parser(parser.add_subparsers())
     base = ["sweep", "--gaits", "B", "--speeds", "1.0", "--out", str(tmp_path / "s")]
     plain = config_from_args(parser.parse_args(base))
-    assert "torque_rate" not in plain.options and "max_trunk_tilt" not in plain.options
-    cfg = config_from_args(parser.parse_args([*base, "--torque-rate", "0.02", "--max-trunk-tilt", "15"]))
+    assert not {"torque_rate", "max_trunk_tilt", "leg_gap"} & set(plain.options)
+    cfg = config_from_args(parser.parse_args([*base, "--torque-rate", "0.02", "--max-trunk-tilt", "15",
+                                              "--leg-gap", "0.1"]))
     spec = spec_of("B", 1.0, cfg.options)
-    assert (spec.torque_rate, spec.max_trunk_tilt) == (0.02, 15.0)
+    assert (spec.torque_rate, spec.max_trunk_tilt, spec.leg_gap) == (0.02, 15.0, 0.1)
     assert spec.problem().rates.names() == ["torque_rate"]

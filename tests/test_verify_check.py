@@ -304,7 +304,7 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
         if v.value > 1e-3 and name in prob.path:  # the same (first) worst sample
             assert vc.where.split(",")[0] == v.where.split(",")[0], (name, v, vc)
         checked += 1
-    assert checked == 15  # every library term of gait B but the impact (toe_angle, final_toe_angle included)
+    assert checked == 16  # every library term of gait B but the impact (toe_angle, final_toe_angle, leg_gap included)
     assert sum(v.value > 1e-3 for v in r.violations.values()) >= 10  # a demanding case
 
 
@@ -341,3 +341,44 @@ def test_trunk_tilt_bound_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem,
         pin.framesForwardKinematics(problem.biped.chain, data, q)
         cos_tilt.append(data.oMf[problem.biped.frame_id("trunk_center")].rotation[2, 2])
     assert min(cos_tilt) < math.cos(math.radians(1.0))  # the 1 deg case tilts beyond its bound
+
+
+def test_leg_gap_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem, guess):
+    """The legs kept apart (library.leg_gap, a default term): its Pinocchio check equals its CasADi
+    function's value on a step that swings the swing leg across the stance one (hip roll), and the
+    verification fails a gap the step breaks and passes one it keeps; the gap measured here from the
+    frames directly, in the trunk's frame, crosses zero."""
+    from dataclasses import replace
+
+    from gaitopt.problem import library as lib
+
+    qm = _double_support(guess)
+    names = list(problem.biped.joint_names)
+    w = np.zeros(len(names))
+    w[names.index("sw_hip_roll")] = -1.2  # rad/s: the swing leg swings inwards, past the stance leg
+    T = 0.4
+
+    def sampler(t):
+        t = np.asarray(t)[:, None]
+        return qm + t * w, np.tile(w, (len(t), 1)), np.zeros((len(t), len(w)))
+    tr = Trajectory({"flat": T}, sampler, np.linspace(0, T, 9))
+    model, data = problem.biped.chain, problem.biped.chain.createData()
+    gaps = []
+    for q in sampler(np.linspace(0, T, 41))[0]:
+        pin.framesForwardKinematics(model, data, q)
+        ey = data.oMf[problem.biped.frame_id("trunk_center")].rotation[:, 1]
+        gaps.append(ey @ (data.oMf[problem.biped.frame_id("sw_ankle_pitch")].translation
+                          - data.oMf[problem.biped.frame_id("st_ankle_pitch")].translation))
+    assert max(gaps) > 0.1 and min(gaps) < 0.0  # the ankles start apart and cross
+    for gap, fails in ((0.08, True), (min(gaps) - 0.01, False)):
+        prob = _fresh(problem)
+        term = lib.leg_gap(gap)
+        prob.path.items.pop("leg_gap")  # the default one, at the robot's foot width
+        prob.path.add(term)
+        prob.path.add(replace(term, name="leg_gap_cas", check=None))
+        r = verify(prob, tr)
+        v, vc = r.violations["leg_gap"], r.violations["leg_gap_cas"]
+        assert vc.value == pytest.approx(v.value, rel=1e-9, abs=1e-12)
+        assert (v.value > TOL) == fails, (gap, v)
+        if fails:  # per 0.01 m: the worst ankle gap found above, below the bound
+            assert v.value == pytest.approx((gap - min(gaps)) / 0.01, rel=0.05)

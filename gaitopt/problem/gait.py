@@ -180,6 +180,7 @@ def problem_of(spec: GaitSpec, biped=None, dyn=None) -> GaitProblem:
                  lib.toe_angle_limits(biped), lib.swing_clearance(biped, spec.clearance)):
         if any(term.applies(p) for p in prob.phase_names()):
             prob.path.add(term)
+    prob.path.add(lib.leg_gap(biped.foot_width if spec.leg_gap is None else spec.leg_gap))
     if spec.max_trunk_tilt is not None:
         prob.path.add(lib.trunk_tilt_max(spec.max_trunk_tilt))
     for term in (lib.landing_flat(), lib.step_speed(), lib.impact_equations(biped)):

@@ -132,6 +132,34 @@ def swing_clearance(biped, height: float) -> PathConstraint:
                           interior=True, check="swing_clearance", params={"height": float(height)})
 
 
+#: the leg pairs kept apart by :func:`leg_gap`: the ankles and the knees (their joint frames)
+LEG_GAP_FRAMES = ("ankle_pitch", "knee")
+#: back-off of the leg gap in the NLP (m): the legs 2 mm further apart at the points than the bound, so
+#: that the motion between them keeps it too; the verification checks the bound itself
+LEG_GAP_BACKOFF = 0.002
+
+
+def leg_gap(gap: float) -> PathConstraint:
+    """The legs do not pass through each other: in the trunk's frame (its y axis to the left, the swing
+    leg's side), the swing ankle and the swing knee at least ``gap`` (m) to the left of the stance ones,
+    throughout the step:
+
+        e_y(R_trunk)' (p_sw - p_st) >= gap   for the ankle and the knee frames (:data:`LEG_GAP_FRAMES`).
+
+    Not in the paper, whose robot walked with its feet a hip spacing apart. Without it the cheapest
+    gaits B and impactless B on this robot crossed their legs: the swing ankle swung up to 0.1 m past the
+    stance one, the shanks' axes 1 cm apart as they passed (README, Findings). The default ``gap`` is the
+    foot's width: two soles centred under the ankles then never overlap sideways. Scaled per 0.01 m;
+    the NLP imposes it :data:`LEG_GAP_BACKOFF` further apart."""
+
+    def fn(c):
+        ey = c.rotation("trunk_center")[:, 1]
+        return ca.vertcat(*[ca.dot(ey, c.position(f"sw_{f}") - c.position(f"st_{f}")) for f in LEG_GAP_FRAMES])
+
+    return PathConstraint("leg_gap", fn, float(gap), np.inf, 0.01, doc=f"legs at least {gap:g} m apart",
+                          margin=LEG_GAP_BACKOFF, check="leg_gap", params={"gap": float(gap)})
+
+
 #: back-off of the trunk tilt bound in the NLP, deg (imposed on cos(tilt), where it is that angle's cosine step)
 TRUNK_TILT_BACKOFF_DEG = 0.2
 

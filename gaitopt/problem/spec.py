@@ -8,7 +8,7 @@ NLPs keys on it too). It replaces the options dict of earlier versions::
     problem = spec.problem(biped, dyn)
     spec.label                       # "B"; "B-impactless" with impactless=True
 
-Units: speed m/s, clearance m, step width m, toe angles deg, the impulse share I_z / (m g T) (-).
+Units: speed m/s, clearance m, leg gap m, step width m, toe angles deg, the impulse share I_z / (m g T) (-).
 """
 
 from __future__ import annotations
@@ -43,7 +43,9 @@ class GaitSpec:
     the trunk's tilt from the vertical throughout the step (deg), or None; torque_rate: time constant t_c
     (s) of a penalty t_c^2 (1/d) int ||dGamma/dt||^2 dt on the torques' rate (at the points) added to the NLP's
     cost (:func:`~gaitopt.problem.library.torque_rate`), or None. It smooths the torques; the reported
-    cost J stays the paper's.
+    cost J stays the paper's. leg_gap: the least lateral distance of the swing ankle and knee from the
+    stance ones in the trunk's frame (m, :func:`~gaitopt.problem.library.leg_gap`); None: the robot's
+    foot width.
     """
 
     gait: str = "A"
@@ -56,6 +58,7 @@ class GaitSpec:
     max_impulse_share: float | None = None
     max_trunk_tilt: float | None = None
     torque_rate: float | None = None
+    leg_gap: float | None = None
 
     def __post_init__(self):
         if self.gait not in GAIT_NAMES:
@@ -87,6 +90,11 @@ class GaitSpec:
             if not 0 < r <= 1:
                 raise InputError(f"torque rate time constant must be > 0 and at most 1 s, got {self.torque_rate!r}")
             object.__setattr__(self, "torque_rate", r)
+        if self.leg_gap is not None:
+            g = finite_number(self.leg_gap, "leg_gap")
+            if not -0.5 <= g <= 0.5:
+                raise InputError(f"leg gap must be -0.5 to 0.5 m, got {self.leg_gap!r}")
+            object.__setattr__(self, "leg_gap", g)
         rng = self.toe_angle_range
         if self.gait == "A" and rng is not None:
             raise InputError("a final toe angle range applies only to a gait with a toe phase (gait A has none)")

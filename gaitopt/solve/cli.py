@@ -87,6 +87,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--torque-rate", type=str, default=None, metavar="SECONDS",
                    help="smooth the torques: add t_c^2 (1/d) int |dGamma/dt|^2 dt to the NLP's cost, t_c in s "
                         "(e.g. 0.01); the reported J stays the paper's")
+    p.add_argument("--leg-gap", type=str, default=None, metavar="M",
+                   help="least lateral distance of the swing ankle and knee from the stance ones in the trunk's "
+                        "frame, m (default: the robot's foot width)")
     p.add_argument("--guess", type=str, default=None, metavar="RESULT",
                    help="warm-start from this result file (any speed or mesh, the same robot's joints) of the same "
                         "gait, or of gait A for gait B (retimed with the heel rising): dt from it, no splines and "
@@ -118,7 +121,8 @@ def parse_spec(args):
                 impactless=args.impactless, toe_angle_range=toe,
                 max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"),
                 max_trunk_tilt=None if args.max_trunk_tilt is None else _float(args.max_trunk_tilt, "--max-trunk-tilt"),
-                torque_rate=None if args.torque_rate is None else _float(args.torque_rate, "--torque-rate"))
+                torque_rate=None if args.torque_rate is None else _float(args.torque_rate, "--torque-rate"),
+                leg_gap=None if args.leg_gap is None else _float(args.leg_gap, "--leg-gap"))
     try:
         return GaitSpec(gait, speed, **opts)
     except InputError as e:

@@ -57,6 +57,9 @@ def add_parser(subparsers) -> None:
                    help="bound the trunk's tilt from the vertical throughout the step, deg")
     p.add_argument("--torque-rate", type=float, default=None, metavar="SECONDS",
                    help="smooth the torques: add t_c^2 (1/d) int |dGamma/dt|^2 dt to the NLP's cost, t_c in s")
+    p.add_argument("--leg-gap", type=float, default=None, metavar="M",
+                   help="least lateral distance of the swing ankle and knee from the stance ones, m "
+                        "(default: the robot's foot width)")
     p.set_defaults(handler=run_sweep_cmd)
 
     q = subparsers.add_parser("plot-sweep", help="draw Figs. 9 and 10 from a sweep CSV",
@@ -174,7 +177,7 @@ def config_from_args(args):
     from gaitopt.problem.spec import GaitSpec
 
     options = {"clearance": clearance, "trunk_roll_zero": args.trunk_roll_zero, "max_step_width": w}
-    for flag, key in (("--max-trunk-tilt", "max_trunk_tilt"), ("--torque-rate", "torque_rate")):
+    for flag, key in (("--max-trunk-tilt", "max_trunk_tilt"), ("--torque-rate", "torque_rate"), ("--leg-gap", "leg_gap")):
         value = getattr(args, key)
         if value is None:  # only when given: a sweep without it keeps its settings
             continue

@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from gaitopt.problem.library import SWING_CORNERS
+from gaitopt.problem.library import LEG_GAP_FRAMES, SWING_CORNERS
 from gaitopt.problem.terms import NodeContext
 
 
@@ -57,6 +57,15 @@ def _swing_clearance(S, ctx, idx, term):
     return ctx.kin.heights(SWING_CORNERS, S.q[idx]) - floor[:, None], list(SWING_CORNERS)
 
 
+def _leg_gap(S, ctx, idx, term):
+    rows = []
+    for k in idx:
+        ey = ctx.kin.placement("trunk_center", S.q[k])[1][:, 1]
+        rows.append([ey @ (ctx.kin.placement(f"sw_{f}", S.q[k])[0] - ctx.kin.placement(f"st_{f}", S.q[k])[0])
+                     for f in LEG_GAP_FRAMES])
+    return np.array(rows), [f"{f} gap" for f in LEG_GAP_FRAMES]
+
+
 def _trunk_tilt(S, ctx, idx, term):
     return np.array([[ctx.kin.placement("trunk_center", S.q[k])[1][2, 2]] for k in idx]), ["cos(trunk tilt)"]
 
@@ -71,6 +80,7 @@ PATH_CHECKS = {
     "toe_angle": _toe_angle,
     "swing_clearance": _swing_clearance,
     "trunk_tilt": _trunk_tilt,
+    "leg_gap": _leg_gap,
 }
 
 NOTES = {
@@ -83,6 +93,7 @@ NOTES = {
     "toe_angle": "rad",
     "swing_clearance": "per 0.01 m",
     "trunk_tilt": "per 0.01 of cos(tilt)",
+    "leg_gap": "per 0.01 m",
 }
 
 

@@ -1,9 +1,10 @@
-"""The two measurements behind the default schedule (README "The default schedule"), side by side in one run.
+"""The measurements behind the default schedule (README "The default schedule"), side by side in one run.
 
     python scripts/schedule_experiments.py warm-options [--workers 2]
     python scripts/schedule_experiments.py toe-finish [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py newton-steps [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py cold-scaling [--workers 2]
+    python scripts/schedule_experiments.py toe-routes [--speed 1.0] [--workers 2]
 
 ``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
 Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
@@ -18,7 +19,10 @@ another factorisation), those whose primal step was cut below 0.1, the line-sear
 restoration iterations. ``cold-scaling``: gait A's cold stage (N = 10) on the problems of
 ``warm-options`` from both mu_init, with Ipopt's gradient-based scaling at its default limit (100) and
 at 10 (the default of dt's cold stages now: ``DT_COLD_START_OPTIONS``), then the fine stage from each.
-Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
+``toe-routes``: gait B's toe stage (graded (10, 10), then up to TOE_REFINES local refinements) from each
+of gait A's two coarse cold optima (mu_init 1e-2 and 1e-1), by each start of TOE_RISES, with the
+warm start's mu_init (1e-4) and with 1e-2; each row also the legs' least ankle gap and shank distance
+(gaitopt.analysis.legs). Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
 
@@ -96,6 +100,50 @@ def toe_case(job) -> dict:
               for s in out.stages[len(coarse.stages):]]
     return {"case": f"B {speed} m/s, coarse {coarse.status.value} J {coarse.cost:.1f}, finish {finish}",
             "rows": [dict(_row(finish, out, t0), stages=stages)]}
+
+
+def toe_route_case(job) -> dict:
+    """Gait A's coarse cold stage from one mu_init, then the toe stage by every TOE_RISES start, each
+    with the warm start's barrier and with mu_init 1e-2 (:data:`TOE_ROUTE_OPTIONS`)."""
+    from gaitopt.analysis.legs import leg_clearance
+    from gaitopt.problem import gait_b
+    from gaitopt.problem.gait import flat_foot_sibling
+    from gaitopt.result import ResultFile
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES
+    from gaitopt.solve.steps import RefineOnFailure, Retime, Sequence, Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    speed, mu = job
+    problem = gait_b(speed)
+    a = Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),)).run(
+        flat_foot_sibling(problem), None, _context())
+    rows = []
+    for rise in TOE_RISES:
+        for name, opts in TOE_ROUTE_OPTIONS.items():
+            graded = Solve(MethodSpec("dt", 10, TOE_GRADE), StartKind.OTHER_GAIT,
+                           ipopt=(("ipopt.max_iter", TOE_GRADED_MAX_ITER),) + opts)
+            t0 = time.perf_counter()
+            out = Sequence((Retime(rise), RefineOnFailure(Sequence((graded,)), TOE_REFINES, "local"))).run(
+                problem, a, _context())
+            row = dict(_row(f"{rise.flat_share:.2f} flat, {rise.angle:.2f} rad; {name}", out, t0),
+                       stages=[s.result.iterations for s in out.stages[len(a.stages):]])
+            if out.final.result.success:
+                c = leg_clearance(ResultFile.from_outcome(out))
+                row.update(ankle_gap=round(c.ankle_gap, 3), shank_distance=round(c.shank_distance, 3))
+            rows.append(row)
+    return {"case": f"B {speed} m/s from gait A's coarse optimum (mu_init {mu:g}: {a.final.result.iterations} it, "
+                    f"J {a.cost:.1f})", "rows": rows}
+
+
+#: the toe stage's Ipopt settings compared by ``toe-routes`` (over the warm start's, WARM_START_OPTIONS)
+TOE_ROUTE_OPTIONS = {"warm mu_init 1e-4": (), "mu_init 1e-2": (("ipopt.mu_init", 1e-2),)}
+
+
+def _context():
+    from gaitopt.solve.stage import SolveContext
+
+    return SolveContext()
 
 
 #: Ipopt's own defaults (gradient-based scaling of rows whose gradient exceeds 100, monotone barrier),
@@ -182,7 +230,8 @@ def cold_scaling_case(job) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps", "cold-scaling"))
+    ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps", "cold-scaling",
+                                                   "toe-routes"))
     ap.add_argument("--speed", type=float, default=1.0, help="toe-finish, newton-steps: the speed, m/s")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
@@ -195,6 +244,8 @@ def main(argv=None) -> int:
         fn, jobs = warm_case, problems
     elif a.experiment == "cold-scaling":
         fn, jobs = cold_scaling_case, problems
+    elif a.experiment == "toe-routes":
+        fn, jobs = toe_route_case, [(a.speed, mu) for mu in (1e-2, 1e-1)]
     elif a.experiment == "toe-finish":
         fn, jobs = toe_case, [(a.speed, f) for f in TOE_FINISHES]
     else:

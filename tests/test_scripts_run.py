@@ -53,6 +53,20 @@ def test_trunk_posture_prints_a_row_per_result_and_refuses_a_missing_file(script
     assert len(err) == 1 and err[0].startswith("error: ") and "none.json" in err[0]
 
 
+def test_leg_clearance_prints_a_row_per_result_and_refuses_a_missing_file(script, capsys, tmp_path):
+    from gaitopt.provenance import repo_root
+
+    res = repo_root() / "results"
+    assert script("leg_clearance").main([str(res / "gait_A_1.00.json"), str(res / "gait_B-impactless_1.00.json")]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()[2:]
+    assert len(rows) == 2 and rows[0].startswith("| gait_A_1.00.json | 2308.0 |") and rows[1].endswith("| foot width |")
+    gap = float(rows[1].split("|")[3])  # the impactless gait B holds the gap at its bound (0.08 m, NLP 2 mm out)
+    assert 0.08 <= gap <= 0.083
+    assert script("leg_clearance").main([str(tmp_path / "none.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "none.json" in err[0]
+
+
 def test_torque_smoothness_prints_a_row_per_sweep_point_and_refuses_a_missing_file(script, capsys, tmp_path):
     from gaitopt.analysis.smoothness import result_torque_variation
     from gaitopt.provenance import repo_root

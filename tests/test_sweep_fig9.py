@@ -21,7 +21,7 @@ from gaitopt.sweep.regression import TOLERANCE, resolve
 from gaitopt.sweep.report import claims
 from gaitopt.sweep.store import read_csv
 
-#: about 8 minutes on 2 cores (37 re-solves): outside the default run (pyproject's addopts), run by .ci/run as its
+#: about 8 minutes on 2 cores (36 re-solves): outside the default run (pyproject's addopts), run by .ci/run as its
 #: second step (``python -m pytest -q -m slow``)
 pytestmark = pytest.mark.slow
 
@@ -74,9 +74,9 @@ def test_the_re_solved_verdicts_are_the_committed_ones(verdicts):
 # not, with the committed sweep's numbers (README "Speed sweeps")
 HOLDS = ("crossing", "max_speed", "step_length", "toe_angle")
 DOES_NOT_HOLD = {
-    "impactless": "impactless B costs 1.40-1.62x B at every common speed 0.2-1.8 m/s (+61.7 % at 0.4 m/s): "
+    "impactless": "impactless B costs 1.54-1.64x B at every common speed 0.2-1.8 m/s (+64.4 % at 1.2 m/s): "
                   "landing at rest costs more than the impact on this robot",
-    "duration": "B's step duration spreads 38.2 % over 1.0-2.4 m/s (0.320 to 0.473 s)",
+    "duration": "B's step duration spreads 40.3 % over 1.0-2.4 m/s (0.309 to 0.475 s)",
 }
 
 

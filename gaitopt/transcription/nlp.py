@@ -30,8 +30,8 @@ from gaitopt.transcription.compiled import compile_functions
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
-from gaitopt.transcription.rates import (ROW_SCALE, gauss_newton, jacobian_row, point_weights, rate_block, rate_outputs,
-                                         rate_sums)
+from gaitopt.transcription.rates import ROW_SCALE, rate_block, rate_outputs, rate_sums
+from gaitopt.transcription.structured import PointBlock, hessian_function, jacobian_function
 
 if TYPE_CHECKING:
     from gaitopt.problem.gait import GaitProblem
@@ -201,7 +201,7 @@ def _declare_common(problem, layout, elastic: bool) -> list[str]:
     return declare_elastic(problem, layout) if elastic else []
 
 
-def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures) -> _PointBlock | None:
+def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures) -> PointBlock | None:
     """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views), its
     integral rows and its rate-sum rows (:mod:`gaitopt.transcription.rates`); the per-point derivative
     pieces if its points are a layout block."""
@@ -224,7 +224,7 @@ def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures)
     integral, quad = var[integral_block(ps.name)], ca.mtimes(L, ca.DM(ps.weights))
     quadratures[integral_block(ps.name)] = ca.Function(f"quad_{ps.name}", [x], [quad])
     istart = rows.push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
-    pb = _PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral)
+    pb = PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral)
     if rates is not None:
         pb.rate, pb.rate_sizes = rates
         pb.rate_sum, R = var[rate_block(ps.name)], rate_sums(Y, np.diff(ps.s), pb.rate_sizes)
@@ -290,8 +290,8 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
             "ipopt.linear_solver": "mumps", "ipopt.tol": 1e-8, "ipopt.sb": "yes", **ACCEPTABLE,
             "iteration_callback": relay}
     if points:
-        opts["hess_lag"] = _hessian(x, pvec, J, gx.numel(), rows.rest, points, layout)
-        opts["jac_g"] = _jacobian(x, pvec, gx, rows.blocks, rows.rest, points, layout)
+        opts["hess_lag"] = hessian_function(x, pvec, J, gx.numel(), rows.rest, points, layout)
+        opts["jac_g"] = jacobian_function(x, pvec, gx, rows.blocks, rows.rest, points, layout)
     opts.update(ipopt_options or {})
     solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "p": pvec, "f": J, "g": gx}, opts)
     tp = Transcribed(problem, method, layout, solver, np.concatenate(rows.lbg), np.concatenate(rows.ubg), rows.blocks,
@@ -306,104 +306,3 @@ def _bind(fn: ca.Function, p) -> ca.Function:
     """x -> fn(x, p)."""
     x = ca.MX.sym("x", fn.size1_in(0))
     return ca.Function(fn.name(), [x], [fn(x, ca.DM(p))])
-
-
-@dataclass
-class _PointBlock:
-    """The per-point pieces of one structured phase: its Jacobian and Hessian Functions, the layout
-    block of its points' z (nz, n), its points' phase times s and step fractions sigma (n,), the start
-    row of its path block and of its integral rows, the rows per point ng, the quadrature weights (n,)
-    and its integral variables (symbolic); with rate terms (:mod:`gaitopt.transcription.rates`), the
-    per-point Function z, s, sigma -> (y, dy/dz), each term's size of y, the start row of the rate rows
-    and the rate sums r_k (symbolic)."""
-
-    jac: ca.Function
-    hess: ca.Function
-    z_block: str
-    s: np.ndarray
-    sigma: np.ndarray
-    path_start: int
-    n: int
-    ng: int
-    integral_start: int
-    weights: np.ndarray
-    integral: ca.MX
-    rate: ca.Function | None = None
-    rate_sizes: list = field(default_factory=list)
-    rate_start: int | None = None
-    rate_sum: ca.MX | None = None
-
-    def rate_pieces(self, z):
-        """(dy/dz at each point, rho (sum ny, n)) of the rate terms at the points' z (nz, n)."""
-        Y, JY = self.rate.map(self.n, "serial")(z, ca.DM(self.s).T, ca.DM(self.sigma).T)
-        m = z.shape[0]
-        return [JY[:, i * m:(i + 1) * m] for i in range(self.n)], point_weights(Y, np.diff(self.s))
-
-
-def _hessian(x, p, J, ng, rest, points: list[_PointBlock], layout) -> ca.Function:
-    """Hessian of the Lagrangian lam_f J + lam_g' g (upper triangle), for Ipopt.
-
-    Per-point part: for each structured phase, the path rows of point i and its cost integrands only
-    depend on that point's z_i = D x_i (D the block's scales), so their Hessian is
-    sum_i D H_i(z_i, lam_i, -mu w_i) D, one SX Function mapped over the points and placed block-diagonally;
-    the rate-sum rows add their per-point part through H_i's multipliers rho and their coupling of
-    neighbouring points as a block-tridiagonal term (:mod:`gaitopt.transcription.rates`).
-    The rest (collocation, events, cost) is differentiated by CasADi on its own, smaller graph.
-    """
-    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
-    lag = lam_f * J
-    for expr, start in rest:
-        lag = lag + ca.dot(lam_g[start:start + expr.numel()], expr)
-    H = ca.hessian(lag, x)[0]
-    var = layout.symbols(x)
-    for pb in points:
-        blk, n = layout.blocks[pb.z_block], pb.n
-        lam = ca.reshape(lam_g[pb.path_start:pb.path_start + n * pb.ng], pb.ng, n)
-        mu = lam_g[pb.integral_start:pb.integral_start + pb.hess.size1_in(4)] / 1e4
-        nu = -ca.mtimes(mu, ca.DM(pb.weights).T)  # (ncost, n): d/dL of the integral rows
-        if pb.rate_start is None:
-            rho, gn = ca.MX(0, n), 0
-        else:  # the rate rows' multipliers: per point (rho), and the points' coupling (Gauss-Newton's term)
-            mu_r = -lam_g[pb.rate_start:pb.rate_start + len(pb.rate_sizes)] / ROW_SCALE
-            JY, w = pb.rate_pieces(var[pb.z_block])
-            rho = ca.vertcat(*[mu_r[t] * w[k:k + m_, :] for t, (k, m_) in enumerate(_offsets(pb.rate_sizes))])
-            gn = gauss_newton(JY, np.diff(pb.s), pb.rate_sizes, mu_r)
-        Hn = pb.hess.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T, lam, nu, rho)
-        m = blk.shape[0]
-        bd = ca.diagcat(*[Hn[:, i * m:(i + 1) * m] for i in range(n)]) + gn
-        P = _selection(blk, x.numel())
-        H = H + ca.mtimes(P.T, ca.mtimes(bd, P))
-    return ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
-                       ["triu_hess_gamma_x_x"])
-
-
-def _offsets(sizes):
-    """(start, size) of each block of consecutive sizes."""
-    return list(zip(np.cumsum([0, *sizes[:-1]]).tolist(), sizes))
-
-
-def _selection(blk, nx: int) -> ca.DM:
-    """P (block size, nx): z_physical = P x for a layout block (its scales on the diagonal)."""
-    idx = list(range(blk.size))
-    return ca.DM(ca.Sparsity.triplet(blk.size, nx, idx, [blk.offset + i for i in idx]), blk.scale.ravel(order="F"))
-
-
-def _jacobian(x, p, gx, rows, rest, points: list[_PointBlock], layout) -> ca.Function:
-    """Constraint Jacobian, row block by row block: CasADi's for the rest, and for the per-point path
-    rows and integral rows the mapped per-point Jacobians placed block-diagonally (dense rows such as
-    an integral over the mesh would otherwise defeat CasADi's seed colouring)."""
-    parts = {start: ca.jacobian(expr, x) for expr, start in rest}
-    var = layout.symbols(x)
-    for pb in points:
-        blk, n = layout.blocks[pb.z_block], pb.n
-        P = _selection(blk, x.numel())
-        Jg, JL = pb.jac.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T)
-        m = blk.shape[0]
-        parts[pb.path_start] = ca.mtimes(ca.diagcat(*[Jg[:, i * m:(i + 1) * m] for i in range(n)]), P)
-        wJL = ca.horzcat(*[-pb.weights[i] * JL[:, i * m:(i + 1) * m] for i in range(n)])
-        parts[pb.integral_start] = (ca.jacobian(pb.integral, x) + ca.mtimes(wJL, P)) / 1e4
-        if pb.rate_start is not None:
-            JY, w = pb.rate_pieces(var[pb.z_block])
-            parts[pb.rate_start] = (ca.jacobian(pb.rate_sum, x) - ca.mtimes(jacobian_row(JY, w, pb.rate_sizes), P)) / ROW_SCALE
-    blocks = [parts[r.start] for r in rows if r.kind != "path-term"]
-    return ca.Function("jac_g", [x, p], [gx, ca.vertcat(*blocks)], ["x", "p"], ["g", "jac_g_x"])

@@ -5,6 +5,7 @@
     python scripts/schedule_experiments.py newton-steps [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py cold-scaling [--workers 2]
     python scripts/schedule_experiments.py toe-routes [--speed 1.0] [--workers 2]
+    python scripts/schedule_experiments.py impactless-start [--speed 1.0] [--workers 2]
 
 ``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
 Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
@@ -22,7 +23,10 @@ at 10 (the default of dt's cold stages now: ``DT_COLD_START_OPTIONS``), then the
 ``toe-routes``: gait B's toe stage (graded (10, 10), then up to TOE_REFINES local refinements) from each
 of gait A's two coarse cold optima (mu_init 1e-2 and 1e-1), by each start of TOE_RISES, with the
 warm start's mu_init (1e-4) and with 1e-2; each row also the legs' least ankle gap and shank distance
-(gaitopt.analysis.legs). Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
+(gaitopt.analysis.legs). ``impactless-start``: impactless gait B from the first guess by the default
+pipeline, and with its gait B solved without the toe branches' local refinements (that B only warm-starts
+the impactless stage); the two pipelines one after the other, each with two worker processes.
+Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
 
@@ -136,6 +140,48 @@ def toe_route_case(job) -> dict:
                     f"J {a.cost:.1f})", "rows": rows}
 
 
+def impactless_start_case(job) -> dict:
+    """Impactless gait B by the default pipeline and by :func:`impactless_without_b_refinements`."""
+    from gaitopt.problem import gait_b
+    from gaitopt.solve.pipeline import Schedule, default_pipeline, solve_gait
+    from gaitopt.solve.stage import SolveContext
+
+    speed, workers = job
+    problem = gait_b(speed, impactless=True)
+    rows = []
+    for name, pipe in (("default", default_pipeline(problem, Schedule())),
+                       ("gait B unrefined", impactless_without_b_refinements(problem))):
+        ctx = SolveContext(workers=workers)
+        t0 = time.perf_counter()
+        try:
+            out = solve_gait(problem, pipe, context=ctx)
+        finally:
+            ctx.close()
+        rows.append(dict(_row(name, out, t0), stages=[f"{s.gait} {s.method.describe()}: {s.result.iterations} it"
+                                                       for s in out.stages]))
+    return {"case": f"B-impactless {speed} m/s from the first guess", "rows": rows}
+
+
+def impactless_without_b_refinements(problem):
+    """The default pipeline of an impactless toe gait (:func:`gaitopt.solve.pipeline.default_pipeline`)
+    with its gait B's toe branches not refined (``toe_branches(..., refine=False)``): that B only
+    warm-starts the impactless stage, which is refined locally itself."""
+    from dataclasses import replace
+
+    from gaitopt.problem.gait import flat_foot_sibling, with_impact
+    from gaitopt.solve import pipeline as pl
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.steps import FromGait, RefineOnFailure
+
+    schedule = pl.Schedule()
+    sub = replace(schedule, nodes=pl.coarse_nodes(schedule.nodes), refine=0)
+    b_problem = with_impact(problem)
+    b = FromGait(flat_foot_sibling, pl.default_pipeline(flat_foot_sibling(b_problem), sub), pl.as_is,
+                 pl.toe_branches(sub, StartKind.OTHER_GAIT, refine=False))
+    body = FromGait(with_impact, b, pl.same_motion, pl.coarse_then_fine(schedule, StartKind.OTHER_GAIT, toe=True))
+    return RefineOnFailure(body, schedule.refine, schedule.refine_strategy)
+
+
 #: the toe stage's Ipopt settings compared by ``toe-routes`` (over the warm start's, WARM_START_OPTIONS)
 TOE_ROUTE_OPTIONS = {"warm mu_init 1e-4": (), "mu_init 1e-2": (("ipopt.mu_init", 1e-2),)}
 
@@ -231,7 +277,7 @@ def cold_scaling_case(job) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps", "cold-scaling",
-                                                   "toe-routes"))
+                                                   "toe-routes", "impactless-start"))
     ap.add_argument("--speed", type=float, default=1.0, help="toe-finish, newton-steps: the speed, m/s")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
@@ -244,6 +290,8 @@ def main(argv=None) -> int:
         fn, jobs = warm_case, problems
     elif a.experiment == "cold-scaling":
         fn, jobs = cold_scaling_case, problems
+    elif a.experiment == "impactless-start":
+        fn, jobs = impactless_start_case, [(a.speed, a.workers)]
     elif a.experiment == "toe-routes":
         fn, jobs = toe_route_case, [(a.speed, mu) for mu in (1e-2, 1e-1)]
     elif a.experiment == "toe-finish":

@@ -160,14 +160,14 @@ TOE_GRADE = 2
 TOE_GRADED_MAX_ITER = 400
 
 
-def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False,
-                      toe: bool = False):
+def coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = None, cap: bool = False,
+                     toe: bool = False, refine: bool = True):
     """dt at the coarse mesh from the previous optimum, then at the schedule's mesh if finer (mesh
     continuation: a large change of the motion is made where the NLP is small); ``cap``: the fine stage
     at most FINE_MAX_ITER iterations. ``toe`` (a gait with a toe phase): the coarse optimum refined
     locally where it fails its verification (:data:`TOE_REFINES`) in place of the fine mesh, on a graded
     coarse mesh (:data:`TOE_GRADE`), or on the uniform one if that did not converge
-    (:data:`TOE_GRADED_MAX_ITER`)."""
+    (:data:`TOE_GRADED_MAX_ITER`); ``refine`` False: the toe gait's coarse optimum not refined."""
     if schedule.method == "spline":
         return Sequence((Solve(schedule.final(), start),))
     coarse = coarse_nodes(schedule.nodes) if coarse is None else min(coarse, schedule.nodes)
@@ -175,8 +175,8 @@ def _coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None =
         graded = Solve(MethodSpec("dt", coarse, max(schedule.grade, TOE_GRADE)), start,
                        ipopt=(("ipopt.max_iter", TOE_GRADED_MAX_ITER),))
         uniform = Solve(schedule.dt(coarse), start)
-        return FirstUsable(tuple(RefineOnFailure(Sequence((st,)), TOE_REFINES, "local") for st in (graded, uniform)),
-                           accept=converged)
+        return FirstUsable(tuple(RefineOnFailure(Sequence((st,)), TOE_REFINES if refine else 0, "local")
+                                 for st in (graded, uniform)), accept=converged)
     steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
         steps.append(Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
@@ -214,12 +214,12 @@ def _flat_foot_pipeline(schedule: Schedule):
     return branches[0] if len(branches) == 1 else MultiStart(tuple(branches))
 
 
-def _toe_branches(schedule: Schedule, start: StartKind):
+def toe_branches(schedule: Schedule, start: StartKind, refine: bool = True):
     """Gait B from a flat-foot optimum: one branch per start of :data:`TOE_RISES` (retimed with the heel
-    rising, then dt on the coarse mesh, refined locally where it fails its verification), the better
-    verified optimum kept."""
+    rising, then dt on the coarse mesh, refined locally where it fails its verification; ``refine``
+    False: not refined), the better verified optimum kept."""
     rises = TOE_RISES[:schedule.starts]
-    branches = tuple(Sequence((Retime(r), _coarse_then_fine(schedule, start, toe=True))) for r in rises)
+    branches = tuple(Sequence((Retime(r), coarse_then_fine(schedule, start, toe=True, refine=refine))) for r in rises)
     return branches[0] if len(branches) == 1 else MultiStart(branches)
 
 
@@ -227,14 +227,14 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
     """The schedule for ``problem`` (see :class:`Schedule`), as a composition of steps:
 
     * with a ``guess`` of the same phases: dt (or the spline) from it;
-    * with a flat-foot ``guess`` for a toe gait (a saved gait A for gait B): :func:`_toe_branches`;
+    * with a flat-foot ``guess`` for a toe gait (a saved gait A for gait B): :func:`toe_branches`;
     * an impactless gait: the same gait with an impact first (its own default pipeline on the coarse mesh,
       :func:`coarse_nodes`), then the impactless gait from its optimum on the coarse mesh, then the fine
       one (a flat-foot gait) or local refinements (a toe gait, :data:`TOE_REFINES`): at 1 m/s,
       impactless gait B at N = 10 from gait B's N = 10 optimum converged in 128 iterations; at N = 20
       directly it had not converged after 5 minutes;
     * a toe gait (B): gait A's default pipeline on the coarse mesh first, then B from it by the short and
-      the long toe rotation (:func:`_toe_branches`), each on the coarse mesh, refined locally;
+      the long toe rotation (:func:`toe_branches`), each on the coarse mesh, refined locally;
     * a flat-foot gait (A): :func:`_flat_foot_pipeline` (cold starts on a coarse mesh, then the mesh).
 
     Every schedule ends with ``schedule.refine`` refinements if the final optimum fails its
@@ -245,17 +245,17 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
     coarse = coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes
     if guess is not None:
         if is_flat_foot_guess_of_toe_gait(problem, guess):
-            body = _toe_branches(schedule, StartKind.OTHER_GAIT)
+            body = toe_branches(schedule, StartKind.OTHER_GAIT)
         else:
             body = Solve(schedule.final(), StartKind.GUESS)
     elif problem.impactless:
         sub = replace(schedule, nodes=coarse, refine=0)
         body = FromGait(with_impact, default_pipeline(with_impact(problem), sub), same_motion,
-                        _coarse_then_fine(schedule, StartKind.OTHER_GAIT, toe=problem.has_toe_phase))
+                        coarse_then_fine(schedule, StartKind.OTHER_GAIT, toe=problem.has_toe_phase))
     elif problem.has_toe_phase:
         sub = replace(schedule, nodes=coarse, refine=0)  # gait A on the coarse mesh is enough to start from
         body = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), sub), as_is,
-                        _toe_branches(schedule, StartKind.OTHER_GAIT))
+                        toe_branches(schedule, StartKind.OTHER_GAIT))
     else:
         body = _flat_foot_pipeline(schedule)
     return RefineOnFailure(body, refine, schedule.refine_strategy) if refine else body
@@ -276,4 +276,4 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
 
 __all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
            "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE",
-           "TOE_GRADED_MAX_ITER"]
+           "TOE_GRADED_MAX_ITER", "toe_branches", "coarse_then_fine"]

@@ -10,7 +10,7 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes, toe_branches,
                                     default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
 from gaitopt.solve.steps import FirstUsable, FromGait, MultiStart, RefineOnFailure, Retime, Solve, converged
@@ -66,6 +66,17 @@ def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_
         [(10, TOE_GRADE)], [(10, 0)]]
     flat_free = gait_a(1.0, impactless=True, biped=a.biped, dyn=a.dyn)
     assert [s.method.nodes for s in default_pipeline(flat_free, Schedule(nodes=20, refine=0)).then.steps] == [10, 20]
+
+
+def test_toe_branches_unrefined_keep_every_stage_but_the_refinements():
+    """toe_branches(..., refine=False) (scripts/schedule_experiments.py impactless-start): the same branches,
+    stages and fallback, each RefineOnFailure with no refinement."""
+    refined = toe_branches(Schedule(nodes=20, refine=0), StartKind.OTHER_GAIT)
+    plain = toe_branches(Schedule(nodes=20, refine=0), StartKind.OTHER_GAIT, refine=False)
+    for r, p in zip(refined.branches, plain.branches, strict=True):
+        assert r.steps[0] == p.steps[0]  # the same retiming
+        for rb, pb in zip(r.steps[1].branches, p.steps[1].branches, strict=True):
+            assert (rb.times, pb.times) == (TOE_REFINES, 0) and rb.step == pb.step
 
 
 def test_a_guess_is_used_as_it_is_or_retimed_with_the_heel_rising(problems):

@@ -43,6 +43,19 @@ def _fresh(problem, phases=(FLAT,)):
     return single_support_step("B" if len(phases) == 2 else "A", problem.biped, problem.dyn, problem.speed, phases)
 
 
+def _checked_both_ways(problem, trajectory, term):
+    """The verification's violations of ``term`` on a fresh problem (in place of a default term of its
+    name), by its own check and by its CasADi function (the same term renamed, without a check)."""
+    from dataclasses import replace
+
+    prob = _fresh(problem)
+    prob.path.items.pop(term.name, None)
+    prob.path.add(term)
+    prob.path.add(replace(term, name=f"{term.name}_cas", check=None))
+    r = verify(prob, trajectory)
+    return r.violations[term.name], r.violations[f"{term.name}_cas"]
+
+
 def _static(q, T=0.4, n=5, name="flat"):
     def sampler(t):
         k = len(t)
@@ -311,8 +324,6 @@ def test_builtin_checks_agree_with_the_library_terms(problem, guess):
 def test_trunk_tilt_bound_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem, guess):
     """The optional trunk tilt bound (GaitSpec.max_trunk_tilt): its Pinocchio check equals its CasADi
     function's value on a step that tilts the trunk, fails a 1 deg bound there and passes a 60 deg one."""
-    from dataclasses import replace
-
     from gaitopt.problem import library as lib
 
     qm = _double_support(guess)
@@ -326,12 +337,7 @@ def test_trunk_tilt_bound_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem,
         return qm + (t - T / 2) * w, np.tile(w, (len(t), 1)), np.zeros((len(t), len(w)))
     tr = Trajectory({"flat": T}, sampler, np.linspace(0, T, 9))
     for deg, fails in ((1.0, True), (60.0, False)):
-        prob = _fresh(problem)
-        term = lib.trunk_tilt_max(deg)
-        prob.path.add(term)
-        prob.path.add(replace(term, name="trunk_tilt_cas", check=None))
-        r = verify(prob, tr)
-        v, vc = r.violations["trunk_tilt"], r.violations["trunk_tilt_cas"]
+        v, vc = _checked_both_ways(problem, tr, lib.trunk_tilt_max(deg))
         assert vc.value == pytest.approx(v.value, rel=1e-9, abs=1e-12)
         assert (v.value > TOL) == fails, (deg, v)
     ends = sampler(np.array([0.0, T]))[0]
@@ -348,8 +354,6 @@ def test_leg_gap_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem, guess):
     function's value on a step that swings the swing leg across the stance one (hip roll), and the
     verification fails a gap the step breaks and passes one it keeps; the gap measured here from the
     frames directly, in the trunk's frame, crosses zero."""
-    from dataclasses import replace
-
     from gaitopt.problem import library as lib
 
     qm = _double_support(guess)
@@ -371,13 +375,7 @@ def test_leg_gap_is_checked_by_pinocchio_as_the_nlp_imposes_it(problem, guess):
                           - data.oMf[problem.biped.frame_id("st_ankle_pitch")].translation))
     assert max(gaps) > 0.1 and min(gaps) < 0.0  # the ankles start apart and cross
     for gap, fails in ((0.08, True), (min(gaps) - 0.01, False)):
-        prob = _fresh(problem)
-        term = lib.leg_gap(gap)
-        prob.path.items.pop("leg_gap")  # the default one, at the robot's foot width
-        prob.path.add(term)
-        prob.path.add(replace(term, name="leg_gap_cas", check=None))
-        r = verify(prob, tr)
-        v, vc = r.violations["leg_gap"], r.violations["leg_gap_cas"]
+        v, vc = _checked_both_ways(problem, tr, lib.leg_gap(gap))  # in place of the default (the foot's width)
         assert vc.value == pytest.approx(v.value, rel=1e-9, abs=1e-12)
         assert (v.value > TOL) == fails, (gap, v)
         if fails:  # per 0.01 m: the worst ankle gap found above, below the bound

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitopt.problem.library import LEG_GAP_FRAMES
+from gaitopt.verify.path import LEG_GAP_POINTS, leg_gaps
 from gaitopt.verify.sampling import Kinematics
 
 
@@ -59,14 +61,13 @@ def leg_clearance(result, biped=None) -> LegClearance:
     """The legs' clearance of a :class:`~gaitopt.result.file.ResultFile`'s step on its stored grid (its
     own robot unless ``biped`` is given)."""
     kin = Kinematics(biped or result.biped())
-    ankle, knee, shank = np.inf, np.inf, np.inf
+    gaps, shank = [], np.inf
     for q in np.asarray(result.trajectory.q, dtype=float):
-        ey = kin.placement("trunk_center", q)[1][:, 1]
-        p = {f: kin.placement(f, q)[0] for f in ("st_ankle_pitch", "sw_ankle_pitch", "st_knee", "sw_knee")}
-        ankle = min(ankle, float(ey @ (p["sw_ankle_pitch"] - p["st_ankle_pitch"])))
-        knee = min(knee, float(ey @ (p["sw_knee"] - p["st_knee"])))
-        shank = min(shank, segment_distance(p["st_ankle_pitch"], p["st_knee"], p["sw_ankle_pitch"], p["sw_knee"]))
-    return LegClearance(ankle, knee, shank)
+        P = kin.placements(LEG_GAP_POINTS, q)
+        gaps.append(leg_gaps(P))
+        shank = min(shank, segment_distance(*(P[f][0] for f in ("st_ankle_pitch", "st_knee", "sw_ankle_pitch", "sw_knee"))))
+    least = dict(zip(LEG_GAP_FRAMES, np.min(gaps, axis=0)))
+    return LegClearance(float(least["ankle_pitch"]), float(least["knee"]), float(shank))
 
 
 __all__ = ["LegClearance", "leg_clearance", "segment_distance"]

@@ -57,12 +57,20 @@ def _swing_clearance(S, ctx, idx, term):
     return ctx.kin.heights(SWING_CORNERS, S.q[idx]) - floor[:, None], list(SWING_CORNERS)
 
 
+#: the frames :func:`leg_gaps` reads: the trunk's and both legs' :data:`LEG_GAP_FRAMES`
+LEG_GAP_POINTS = ("trunk_center", *(f"{leg}_{f}" for f in LEG_GAP_FRAMES for leg in ("st", "sw")))
+
+
+def leg_gaps(placements) -> np.ndarray:
+    """e_y(R_trunk)' (p_sw - p_st) (m) of each of :data:`LEG_GAP_FRAMES` (the numpy twin of
+    :func:`gaitopt.problem.library.leg_gap`), from the placements of :data:`LEG_GAP_POINTS`
+    (:meth:`~gaitopt.verify.sampling.Kinematics.placements`)."""
+    ey = placements["trunk_center"][1][:, 1]
+    return np.array([ey @ (placements[f"sw_{f}"][0] - placements[f"st_{f}"][0]) for f in LEG_GAP_FRAMES])
+
+
 def _leg_gap(S, ctx, idx, term):
-    rows = []
-    for k in idx:
-        ey = ctx.kin.placement("trunk_center", S.q[k])[1][:, 1]
-        rows.append([ey @ (ctx.kin.placement(f"sw_{f}", S.q[k])[0] - ctx.kin.placement(f"st_{f}", S.q[k])[0])
-                     for f in LEG_GAP_FRAMES])
+    rows = [leg_gaps(ctx.kin.placements(LEG_GAP_POINTS, S.q[k])) for k in idx]
     return np.array(rows), [f"{f} gap" for f in LEG_GAP_FRAMES]
 
 

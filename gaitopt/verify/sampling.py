@@ -159,6 +159,15 @@ class Kinematics:
         M = self.data.oMf[self.biped.frame_id(frame)]
         return M.translation.copy(), M.rotation.copy()
 
+    def placements(self, frames, q) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """(position (3,), rotation (3, 3)) of each of ``frames`` at q, from one forward kinematics."""
+        pin.framesForwardKinematics(self.biped.chain, self.data, q)
+        out = {}
+        for f in frames:
+            M = self.data.oMf[self.biped.frame_id(f)]
+            out[f] = (M.translation.copy(), M.rotation.copy())
+        return out
+
     def heights(self, frames, Q) -> np.ndarray:
         """World z of ``frames`` at each configuration of Q (n, nq) -> (n, len(frames))."""
         ids = [self.biped.frame_id(f) for f in frames]

@@ -24,8 +24,9 @@ at 10 (the default of dt's cold stages now: ``DT_COLD_START_OPTIONS``), then the
 of gait A's two coarse cold optima (mu_init 1e-2 and 1e-1), by each start of TOE_RISES, with the
 warm start's mu_init (1e-4) and with 1e-2; each row also the legs' least ankle gap and shank distance
 (gaitopt.analysis.legs). ``impactless-start``: impactless gait B from the first guess by the default
-pipeline, and with its gait B solved without the toe branches' local refinements (that B only warm-starts
-the impactless stage); the two pipelines one after the other, each with two worker processes.
+pipeline (its gait B solved without the toe branches' local refinements: that B only warm-starts the
+impactless stage) and by the default before 2026-12-24 (gait B refined locally first); the two pipelines
+one after the other, each with two worker processes.
 Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
@@ -141,7 +142,7 @@ def toe_route_case(job) -> dict:
 
 
 def impactless_start_case(job) -> dict:
-    """Impactless gait B by the default pipeline and by :func:`impactless_without_b_refinements`."""
+    """Impactless gait B by the default pipeline and by :func:`impactless_with_b_refinements`."""
     from gaitopt.problem import gait_b
     from gaitopt.solve.pipeline import Schedule, default_pipeline, solve_gait
     from gaitopt.solve.stage import SolveContext
@@ -150,7 +151,7 @@ def impactless_start_case(job) -> dict:
     problem = gait_b(speed, impactless=True)
     rows = []
     for name, pipe in (("default", default_pipeline(problem, Schedule())),
-                       ("gait B unrefined", impactless_without_b_refinements(problem))):
+                       ("gait B refined", impactless_with_b_refinements(problem))):
         ctx = SolveContext(workers=workers)
         t0 = time.perf_counter()
         try:
@@ -162,10 +163,10 @@ def impactless_start_case(job) -> dict:
     return {"case": f"B-impactless {speed} m/s from the first guess", "rows": rows}
 
 
-def impactless_without_b_refinements(problem):
-    """The default pipeline of an impactless toe gait (:func:`gaitopt.solve.pipeline.default_pipeline`)
-    with its gait B's toe branches not refined (``toe_branches(..., refine=False)``): that B only
-    warm-starts the impactless stage, which is refined locally itself."""
+def impactless_with_b_refinements(problem):
+    """The default pipeline of an impactless toe gait before 2026-12-24
+    (:func:`gaitopt.solve.pipeline.default_pipeline`), its gait B's toe branches refined locally
+    (``toe_branches(..., refine=True)``) before that B warm-starts the impactless stage."""
     from dataclasses import replace
 
     from gaitopt.problem.gait import flat_foot_sibling, with_impact
@@ -177,7 +178,7 @@ def impactless_without_b_refinements(problem):
     sub = replace(schedule, nodes=pl.coarse_nodes(schedule.nodes), refine=0)
     b_problem = with_impact(problem)
     b = FromGait(flat_foot_sibling, pl.default_pipeline(flat_foot_sibling(b_problem), sub), pl.as_is,
-                 pl.toe_branches(sub, StartKind.OTHER_GAIT, refine=False))
+                 pl.toe_branches(sub, StartKind.OTHER_GAIT, refine=True))
     body = FromGait(with_impact, b, pl.same_motion, pl.coarse_then_fine(schedule, StartKind.OTHER_GAIT, toe=True))
     return RefineOnFailure(body, schedule.refine, schedule.refine_strategy)
 

@@ -60,7 +60,11 @@ def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_
     assert TOE_RISES[1].angle > 0.5 > TOE_RISES[0].angle  # the paper's long rotation (30 deg) beside the short one
     q = default_pipeline(free, Schedule(nodes=20, refine=0))
     assert isinstance(q, FromGait) and q.related is with_impact and q.transform is same_motion
-    assert q.pipeline == default_pipeline(with_impact(free), Schedule(nodes=10, refine=0))
+    b_first = default_pipeline(with_impact(free), Schedule(nodes=10, refine=0))
+    assert q.pipeline.related is b_first.related and q.pipeline.pipeline == b_first.pipeline  # the same gait A
+    # gait B's toe branches, not refined locally: that B only warm-starts the impactless stage
+    assert q.pipeline.then == toe_branches(Schedule(nodes=10, refine=0), StartKind.OTHER_GAIT, refine=False)
+    assert b_first.then == toe_branches(Schedule(nodes=10, refine=0), StartKind.OTHER_GAIT)
     assert isinstance(q.then, FirstUsable)
     assert [[(s.method.nodes, s.method.grade) for s in b.step.steps] for b in q.then.branches] == [
         [(10, TOE_GRADE)], [(10, 0)]]

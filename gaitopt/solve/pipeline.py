@@ -223,23 +223,37 @@ def toe_branches(schedule: Schedule, start: StartKind, refine: bool = True):
     return branches[0] if len(branches) == 1 else MultiStart(branches)
 
 
+def _toe_gait_from_flat(problem: "GaitProblem", schedule: Schedule, refine: bool = True):
+    """A toe gait from the first guess: its flat-foot sibling's default pipeline on the coarse mesh (gait A
+    there is enough to start from), then :func:`toe_branches` from its optimum (``refine`` False: the toe
+    branches' coarse optima not refined locally)."""
+    from gaitopt.problem.gait import flat_foot_sibling
+
+    sub = replace(schedule, nodes=coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes, refine=0)
+    return FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), sub), as_is,
+                    toe_branches(schedule, StartKind.OTHER_GAIT, refine=refine))
+
+
 def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), guess=None):
     """The schedule for ``problem`` (see :class:`Schedule`), as a composition of steps:
 
     * with a ``guess`` of the same phases: dt (or the spline) from it;
     * with a flat-foot ``guess`` for a toe gait (a saved gait A for gait B): :func:`toe_branches`;
     * an impactless gait: the same gait with an impact first (its own default pipeline on the coarse mesh,
-      :func:`coarse_nodes`), then the impactless gait from its optimum on the coarse mesh, then the fine
-      one (a flat-foot gait) or local refinements (a toe gait, :data:`TOE_REFINES`): at 1 m/s,
+      :func:`coarse_nodes`; a toe gait's toe branches not refined locally, since that optimum only
+      warm-starts the next stage), then the impactless gait from its optimum on the coarse mesh, then the
+      fine one (a flat-foot gait) or local refinements (a toe gait, :data:`TOE_REFINES`): at 1 m/s,
       impactless gait B at N = 10 from gait B's N = 10 optimum converged in 128 iterations; at N = 20
-      directly it had not converged after 5 minutes;
+      directly it had not converged after 5 minutes. Gait B's refinements left out: 44.7 s against
+      61.7 s from the first guess, the same optimum (J 2527.4; ``scripts/schedule_experiments.py
+      impactless-start``, README "Speed");
     * a toe gait (B): gait A's default pipeline on the coarse mesh first, then B from it by the short and
       the long toe rotation (:func:`toe_branches`), each on the coarse mesh, refined locally;
     * a flat-foot gait (A): :func:`_flat_foot_pipeline` (cold starts on a coarse mesh, then the mesh).
 
     Every schedule ends with ``schedule.refine`` refinements if the final optimum fails its
     verification between the points (:class:`~gaitopt.solve.steps.RefineOnFailure`)."""
-    from gaitopt.problem.gait import flat_foot_sibling, with_impact
+    from gaitopt.problem.gait import with_impact
 
     refine = schedule.refine if schedule.method == "dt" else 0
     coarse = coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes
@@ -250,12 +264,12 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
             body = Solve(schedule.final(), StartKind.GUESS)
     elif problem.impactless:
         sub = replace(schedule, nodes=coarse, refine=0)
-        body = FromGait(with_impact, default_pipeline(with_impact(problem), sub), same_motion,
+        base = with_impact(problem)
+        first = _toe_gait_from_flat(base, sub, refine=False) if base.has_toe_phase else default_pipeline(base, sub)
+        body = FromGait(with_impact, first, same_motion,
                         coarse_then_fine(schedule, StartKind.OTHER_GAIT, toe=problem.has_toe_phase))
     elif problem.has_toe_phase:
-        sub = replace(schedule, nodes=coarse, refine=0)  # gait A on the coarse mesh is enough to start from
-        body = FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), sub), as_is,
-                        toe_branches(schedule, StartKind.OTHER_GAIT))
+        body = _toe_gait_from_flat(problem, schedule)
     else:
         body = _flat_foot_pipeline(schedule)
     return RefineOnFailure(body, refine, schedule.refine_strategy) if refine else body

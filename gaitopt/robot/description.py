@@ -52,7 +52,7 @@ import numpy as np
 import pinocchio as pin
 
 from gaitopt.errors import InputError
-from gaitopt.robot.params import Param
+from gaitopt.robot.params import Param, read_param
 from gaitopt.robot.urdf_model import locked_configuration, resolve_urdf, welded_to
 
 #: the roles a leg joint may have (each at most once per leg); both legs list the same roles
@@ -149,25 +149,6 @@ class BipedDescription:
             yield f"locked.{j}", p
         for k, p in self.mirror.items():
             yield f"mirror.{k}", p
-
-
-def read_param(raw, where: str, unit: str | None = None, positive: bool = False) -> Param:
-    """One ``{value, unit, source}`` table (``unit``: the unit it must have)."""
-    if not isinstance(raw, dict) or "value" not in raw:
-        raise InputError(f"{where}: expected a table {{value, unit, source}}")
-    unknown = sorted(set(raw) - {"value", "unit", "source"})
-    if unknown:
-        raise InputError(f"{where}.{unknown[0]}: unknown field")
-    v = raw["value"]
-    if not _number(v):
-        raise InputError(f"{where}.value: expected a finite number, got {v!r}")
-    if positive and v <= 0:
-        raise InputError(f"{where}.value: must be > 0, got {v!r}")
-    if not isinstance(raw.get("source"), str) or not raw["source"].strip():
-        raise InputError(f"{where}.source: missing provenance (a non-empty string)")
-    if not isinstance(raw.get("unit"), str) or (unit is not None and raw["unit"] != unit):
-        raise InputError(f"{where}.unit: expected {unit!r}, got {raw.get('unit')!r}")
-    return Param(float(v), raw["unit"], raw["source"])
 
 
 def _number(x) -> bool:
@@ -399,5 +380,4 @@ def _check_inertia(desc: BipedDescription, leg_names: dict[str, str]) -> None:
                              f"(mass {mj:g} kg)")
 
 
-__all__ = ["BipedDescription", "Leg", "Sole", "Param", "ROLES", "SIDES", "WILDCARD", "load_description", "is_description",
-           "read_param"]
+__all__ = ["BipedDescription", "Leg", "Sole", "Param", "ROLES", "SIDES", "WILDCARD", "load_description", "is_description"]

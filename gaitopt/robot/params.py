@@ -183,9 +183,10 @@ def _key(k) -> str:
     return k if isinstance(k, str) and k.isprintable() and k.strip() == k and k else repr(k)
 
 
-def _param(raw, where: str, positive: bool = False,
-           within: tuple[float, float] | None = None) -> Param:
-    """One ``{value, unit, source}`` table; ``within``: the closed range [lo, hi] the value must lie in."""
+def read_param(raw, where: str, unit: str | None = None, positive: bool = False,
+               within: tuple[float, float] | None = None) -> Param:
+    """One ``{value, unit, source}`` table, checked: ``unit`` the unit it must have (any if None),
+    ``within`` the closed range [lo, hi] the value must lie in. Raises InputError naming ``where``."""
     if raw is None:
         raise InputError(f"{where}: missing")
     if not isinstance(raw, dict) or "value" not in raw:
@@ -209,6 +210,8 @@ def _param(raw, where: str, positive: bool = False,
         raise InputError(f"{where}.source: missing provenance (a non-empty string)")
     if "unit" not in raw or not isinstance(raw["unit"], str):
         raise InputError(f"{where}.unit: missing unit")
+    if unit is not None and raw["unit"] != unit:
+        raise InputError(f"{where}.unit: expected {unit!r}, got {raw['unit']!r}")
     return Param(float(v), raw["unit"], raw["source"])
 
 
@@ -219,7 +222,7 @@ def _section(doc: dict, name: str) -> dict[str, Param]:
     unknown = set(raw) - set(_REQUIRED[name]) - ({"name"} if name == "robot" else set())
     if unknown:
         raise InputError(f"{name}.{_key(sorted(unknown)[0])}: unknown field")
-    return {k: _param(raw.get(k), f"{name}.{k}", within=_SECTION_BOUNDS[f"{name}.{k}"]) for k in _REQUIRED[name]}
+    return {k: read_param(raw.get(k), f"{name}.{k}", within=_SECTION_BOUNDS[f"{name}.{k}"]) for k in _REQUIRED[name]}
 
 
 def _body(raw, name: str) -> BodyParams:
@@ -232,12 +235,12 @@ def _body(raw, name: str) -> BodyParams:
         raise InputError(f"{where}.{_key(sorted(unknown)[0])}: unknown field")
     com = None
     if name != "foot":  # the centre of mass lies on the segment, between its joints
-        com = _param(raw.get("com_fraction"), f"{where}.com_fraction", within=_FRACTION)
+        com = read_param(raw.get("com_fraction"), f"{where}.com_fraction", within=_FRACTION)
     return BodyParams(
-        mass=_param(raw.get("mass"), f"{where}.mass", positive=True, within=MASS),
-        gyration_transverse=_param(raw.get("gyration_transverse"), f"{where}.gyration_transverse",
+        mass=read_param(raw.get("mass"), f"{where}.mass", positive=True, within=MASS),
+        gyration_transverse=read_param(raw.get("gyration_transverse"), f"{where}.gyration_transverse",
                                    within=GYRATION),
-        gyration_longitudinal=_param(raw.get("gyration_longitudinal"), f"{where}.gyration_longitudinal",
+        gyration_longitudinal=read_param(raw.get("gyration_longitudinal"), f"{where}.gyration_longitudinal",
                                      within=GYRATION),
         com_fraction=com,
     )
@@ -255,10 +258,10 @@ def _joint(raw, name: str) -> JointParams:
         raise InputError(f"{where}.axis: expected one of x, y, z, got {axis!r}")
     j = JointParams(
         axis=axis,
-        lower=_param(raw.get("lower"), f"{where}.lower", within=_ANGLE),
-        upper=_param(raw.get("upper"), f"{where}.upper", within=_ANGLE),
-        velocity=_param(raw.get("velocity"), f"{where}.velocity", within=VELOCITY),
-        torque=_param(raw.get("torque"), f"{where}.torque", within=TORQUE),
+        lower=read_param(raw.get("lower"), f"{where}.lower", within=_ANGLE),
+        upper=read_param(raw.get("upper"), f"{where}.upper", within=_ANGLE),
+        velocity=read_param(raw.get("velocity"), f"{where}.velocity", within=VELOCITY),
+        torque=read_param(raw.get("torque"), f"{where}.torque", within=TORQUE),
         actuated=raw.get("actuated", True),
     )
     if not isinstance(j.actuated, bool):

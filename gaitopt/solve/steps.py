@@ -72,13 +72,15 @@ class FirstGuess:
             swing_trajectory,
         )
 
+        d = self.step_factor * nominal_step(problem.speed)[0]
         if self.step_factor == 1.0:
-            traj = swing_trajectory(problem)
+            traj = swing_trajectory(problem)  # the nominal step, or the longest double support if shorter
         else:
-            d = self.step_factor * nominal_step(problem.speed)[0]
             traj = swing_trajectory(problem, step_length=d, duration=d / problem.speed)
+        reached = traj.T * problem.speed
+        clipped = f", clipped to {reached:.3f} m: the longest double support" if reached < d - 1e-9 else ""
         return WarmStart(traj, impact_guess(problem, traj), label=problem.label, speed=problem.speed,
-                         source=f"first guess (step x{self.step_factor:g})")
+                         source=f"first guess (step x{self.step_factor:g}{clipped})")
 
 
 @dataclass(frozen=True)

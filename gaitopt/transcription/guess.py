@@ -22,8 +22,12 @@ def nominal_step(speed: float) -> tuple[float, float]:
     return d, d / speed
 
 
+#: halvings of the failed stride before :func:`double_support` (``longest``) settles for the last step reached
+BISECTIONS = 3
+
+
 def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02,
-                   toe_angle: float = 0.0):
+                   toe_angle: float = 0.0, longest: bool = False):
     """q (nq,) with the swing foot flat, the swing toe at (step_length, step_width, 0), the rear (stance)
     foot rotated by ``toe_angle`` rad about its toe (0: flat), the trunk upright,
     midway between the feet, its hips near ``crouch`` m below the height of straight legs and midway
@@ -32,7 +36,12 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     A small Ipopt problem with the step length as a parameter, solved by continuation: from feet
     together (bent knees, an easy start) to ``step_length`` in steps of at most 5 cm, each solve
     warm-started from the previous one (a direct solve from the bent-knee start fails for some step
-    lengths, e.g. 0.33 and 0.35 m)."""
+    lengths, e.g. 0.33 and 0.35 m).
+
+    Raises SolveError if a step length on the way is out of reach; with ``longest``, returns instead
+    ``(d, q)``: the longest step length d <= ``step_length`` (m) the continuation reached, the failed
+    stride halved :data:`BISECTIONS` times (to 6 mm), and its q. On the calibrated Hydroid the feet
+    flat reach 0.47-0.48 m, the nominal step at 1.45-1.5 m/s."""
     b, dyn = problem.biped, problem.dyn
     w = b.hip_spacing if step_width is None else step_width
     nq = b.dims.nq
@@ -54,14 +63,29 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     x[0] = toe_angle
     for leg_, sign in (("st", -1.0), ("sw", 1.0)):  # knees bent (the swing knee's sign mirrored by E)
         x[b.joint_index(leg_, "knee")] = sign * 0.3
-    n = max(1, int(np.ceil(abs(step_length) / 0.05)))
+
+    def solve(dk, x0):
+        sol = solver(x0=x0, p=dk, lbx=lo, ubx=hi, lbg=0, ubg=0)
+        return np.array(sol["x"]).ravel() if solver.stats()["success"] else None
+
+    reached, n = 0.0, max(1, int(np.ceil(abs(step_length) / 0.05)))
     for dk in np.linspace(0.0, step_length, n + 1)[1:]:
-        sol = solver(x0=x, p=dk, lbx=lo, ubx=hi, lbg=0, ubg=0)
-        if not solver.stats()["success"]:
-            raise SolveError(f"inverse kinematics of the double support failed at step length {dk:.3f} m "
-                             f"({solver.stats()['return_status']})")
-        x = np.array(sol["x"]).ravel()
-    return x
+        xk = solve(dk, x)
+        if xk is None:
+            if not longest:
+                raise SolveError(f"inverse kinematics of the double support failed at step length {dk:.3f} m "
+                                 f"({solver.stats()['return_status']})")
+            out = dk
+            for _ in range(BISECTIONS):  # halve the failed stride
+                mid = (reached + out) / 2
+                xm = solve(mid, x)
+                if xm is None:
+                    out = mid
+                else:
+                    x, reached = xm, mid
+            return reached, x
+        x, reached = xk, dk
+    return (reached, x) if longest else x
 
 
 #: first guess of a gait with a toe phase: the flat subphase's share of the step, and the final toe
@@ -73,20 +97,25 @@ FLAT_SHARE_FROM_FLAT, TOE_ANGLE_FROM_FLAT = 0.6, 0.105
 
 def swing_trajectory(problem, step_length: float | None = None, duration: float | None = None,
                      lift: float = 0.5) -> Trajectory:
-    """A smooth step from E q_f to q_f, swing knee flexed by ``lift`` rad at mid-step.
+    """A smooth step from E q_f to q_f, swing knee flexed by ``lift`` rad at mid-step. Without
+    ``step_length``: :func:`nominal_step`'s, or the longest step the double support reaches if that is
+    shorter (then a shorter step at the same speed: ``duration`` defaults to d / speed).
 
     With a toe phase (gait B) the flat subphase takes FLAT_SHARE of the step and the double support
     has the rear foot on its toe at TOE_ANGLE; the toe angle q0 stays 0 in the flat subphase and rises
     to it in the toe subphase (minimum-jerk), the other joints blend over the whole step."""
     b = problem.biped
-    d0, T0 = nominal_step(problem.speed)
-    d = step_length or d0
-    T = duration or d / problem.speed
     toe = [ph.toe_free for ph in problem.phases]
     if any(toe[:-1]) or len(toe) > 2:
         raise ValueError("first guess: a toe phase may only be the last of at most two phases")
     theta = TOE_ANGLE if toe[-1] else 0.0
-    qf = double_support(problem, d, toe_angle=theta)
+    if step_length is None:  # the nominal step, or the longest the double support reaches
+        d, qf = double_support(problem, nominal_step(problem.speed)[0], toe_angle=theta, longest=True)
+        if d <= 0.0:
+            raise SolveError("inverse kinematics of the double support failed at the first stride")
+    else:
+        d, qf = step_length, double_support(problem, step_length, toe_angle=theta)
+    T = duration or d / problem.speed
     qi = b.relabel(qf)
     shares = [1.0] if len(toe) == 1 else ([FLAT_SHARE, 1 - FLAT_SHARE] if toe[-1] else [0.5, 0.5])
     Tf = T * shares[0] if toe[-1] else T

@@ -5,7 +5,7 @@ import pytest
 
 from gaitopt.errors import SolveError
 from gaitopt.problem import gait_a
-from gaitopt.transcription.guess import double_support, nominal_step
+from gaitopt.transcription.guess import double_support, longest_double_support, nominal_step
 
 SPEEDS = (0.2, 0.6, 0.7, 0.8, 1.0, 1.2, 1.5, 2.0)  # 0.7 and 0.8 m/s failed with a direct IK solve
 
@@ -30,12 +30,12 @@ def test_double_support_puts_both_feet_flat_at_the_step(problem, speed):
 
 
 def test_a_step_out_of_reach_raises_or_settles_for_the_longest_reached(problem):
-    """1.5 m is beyond two legs (0.67 m each): the strict IK raises, ``longest`` returns the longest step
-    its continuation reached, with both feet flat there; a reachable step gives the strict IK's q."""
+    """1.5 m is beyond two legs (0.67 m each): the strict IK raises; longest_double_support returns the
+    longest step its continuation reached, with both feet flat there; a reachable step gives the strict IK's q."""
     b, dyn = problem.biped, problem.dyn
     with pytest.raises(SolveError, match="inverse kinematics of the double support failed at step length"):
         double_support(problem, 1.5)
-    d, q = double_support(problem, 1.5, longest=True)
+    d, q = longest_double_support(problem, 1.5)
     assert 0.3 < d < 2 * b.leg_length
     assert np.all(q >= b.limits.lower - 1e-8) and np.all(q <= b.limits.upper + 1e-8)
     p_sw, R_sw = (np.array(x) for x in dyn.placement("sw_toe")(q))
@@ -43,7 +43,7 @@ def test_a_step_out_of_reach_raises_or_settles_for_the_longest_reached(problem):
     np.testing.assert_allclose(R_sw[:, 2], [0.0, 0.0, 1.0], atol=1e-8)
     with pytest.raises(SolveError):  # a stride beyond what it reached fails
         double_support(problem, d + 0.05)
-    d4, q4 = double_support(problem, 0.4, longest=True)
+    d4, q4 = longest_double_support(problem, 0.4)
     assert d4 == pytest.approx(0.4, abs=1e-15)
     np.testing.assert_array_equal(q4, double_support(problem, 0.4))
 
@@ -53,5 +53,5 @@ def test_the_first_guess_takes_the_longest_double_support_when_the_nominal_step_
 
     monkeypatch.setattr(guess, "nominal_step", lambda v: (1.5, 1.5 / v))
     traj = guess.swing_trajectory(problem)
-    d, _ = double_support(problem, 1.5, longest=True)
+    d, _ = longest_double_support(problem, 1.5)
     assert traj.T * problem.speed == pytest.approx(d, rel=1e-12)  # the same speed, a shorter step

@@ -223,13 +223,20 @@ def toe_branches(schedule: Schedule, start: StartKind, refine: bool = True):
     return branches[0] if len(branches) == 1 else MultiStart(branches)
 
 
+def _warm_start_schedule(schedule: Schedule) -> Schedule:
+    """``schedule`` for a gait solved only to warm-start another: dt on the coarse mesh
+    (:func:`coarse_nodes`; the spline keeps its N), no refinements."""
+    return replace(schedule, nodes=coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes,
+                   refine=0)
+
+
 def _toe_gait_from_flat(problem: "GaitProblem", schedule: Schedule, refine: bool = True):
     """A toe gait from the first guess: its flat-foot sibling's default pipeline on the coarse mesh (gait A
     there is enough to start from), then :func:`toe_branches` from its optimum (``refine`` False: the toe
     branches' coarse optima not refined locally)."""
     from gaitopt.problem.gait import flat_foot_sibling
 
-    sub = replace(schedule, nodes=coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes, refine=0)
+    sub = _warm_start_schedule(schedule)
     return FromGait(flat_foot_sibling, default_pipeline(flat_foot_sibling(problem), sub), as_is,
                     toe_branches(schedule, StartKind.OTHER_GAIT, refine=refine))
 
@@ -256,14 +263,13 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
     from gaitopt.problem.gait import with_impact
 
     refine = schedule.refine if schedule.method == "dt" else 0
-    coarse = coarse_nodes(schedule.nodes) if schedule.method == "dt" else schedule.nodes
     if guess is not None:
         if is_flat_foot_guess_of_toe_gait(problem, guess):
             body = toe_branches(schedule, StartKind.OTHER_GAIT)
         else:
             body = Solve(schedule.final(), StartKind.GUESS)
     elif problem.impactless:
-        sub = replace(schedule, nodes=coarse, refine=0)
+        sub = _warm_start_schedule(schedule)
         base = with_impact(problem)
         first = _toe_gait_from_flat(base, sub, refine=False) if base.has_toe_phase else default_pipeline(base, sub)
         body = FromGait(with_impact, first, same_motion,

@@ -22,12 +22,12 @@ def nominal_step(speed: float) -> tuple[float, float]:
     return d, d / speed
 
 
-#: halvings of the failed stride before :func:`double_support` (``longest``) settles for the last step reached
+#: halvings of the failed stride before :func:`longest_double_support` settles for the last step reached
 BISECTIONS = 3
 
 
 def double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02,
-                   toe_angle: float = 0.0, longest: bool = False):
+                   toe_angle: float = 0.0) -> np.ndarray:
     """q (nq,) with the swing foot flat, the swing toe at (step_length, step_width, 0), the rear (stance)
     foot rotated by ``toe_angle`` rad about its toe (0: flat), the trunk upright,
     midway between the feet, its hips near ``crouch`` m below the height of straight legs and midway
@@ -38,10 +38,22 @@ def double_support(problem, step_length: float, step_width: float | None = None,
     warm-started from the previous one (a direct solve from the bent-knee start fails for some step
     lengths, e.g. 0.33 and 0.35 m).
 
-    Raises SolveError if a step length on the way is out of reach; with ``longest``, returns instead
-    ``(d, q)``: the longest step length d <= ``step_length`` (m) the continuation reached, the failed
-    stride halved :data:`BISECTIONS` times (to 6 mm), and its q. On the calibrated Hydroid the feet
-    flat reach 0.47-0.48 m, the nominal step at 1.45-1.5 m/s."""
+    Raises SolveError if a step length on the way is out of reach (:func:`longest_double_support`
+    settles for the longest one reached instead)."""
+    return _ik_continuation(problem, step_length, step_width, crouch, toe_angle, longest=False)[1]
+
+
+def longest_double_support(problem, step_length: float, step_width: float | None = None, crouch: float = 0.02,
+                           toe_angle: float = 0.0) -> tuple[float, np.ndarray]:
+    """(d, q): :func:`double_support` at the longest step length d <= ``step_length`` (m) that its
+    continuation reaches, the failed stride halved :data:`BISECTIONS` times (to 6 mm). A step in reach
+    gives ``(step_length, double_support(...))``. On the calibrated Hydroid the feet flat reach
+    0.47-0.48 m, the nominal step at 1.45-1.5 m/s."""
+    return _ik_continuation(problem, step_length, step_width, crouch, toe_angle, longest=True)
+
+
+def _ik_continuation(problem, step_length, step_width, crouch, toe_angle, longest: bool):
+    """(d reached, q) of :func:`double_support`'s continuation; ``longest`` False: raise at a failure."""
     b, dyn = problem.biped, problem.dyn
     w = b.hip_spacing if step_width is None else step_width
     nq = b.dims.nq
@@ -85,7 +97,7 @@ def double_support(problem, step_length: float, step_width: float | None = None,
                     x, reached = xm, mid
             return reached, x
         x, reached = xk, dk
-    return (reached, x) if longest else x
+    return reached, x
 
 
 #: first guess of a gait with a toe phase: the flat subphase's share of the step, and the final toe
@@ -110,7 +122,7 @@ def swing_trajectory(problem, step_length: float | None = None, duration: float 
         raise ValueError("first guess: a toe phase may only be the last of at most two phases")
     theta = TOE_ANGLE if toe[-1] else 0.0
     if step_length is None:  # the nominal step, or the longest the double support reaches
-        d, qf = double_support(problem, nominal_step(problem.speed)[0], toe_angle=theta, longest=True)
+        d, qf = longest_double_support(problem, nominal_step(problem.speed)[0], toe_angle=theta)
         if d <= 0.0:
             raise SolveError("inverse kinematics of the double support failed at the first stride")
     else:

@@ -51,7 +51,8 @@ def test_gait_b_converges_and_verifies(outcome_b):
 
 
 def test_passive_toe_on_the_fine_grid(outcome_b):
-    """The toe simulated by its zero dynamics stays within 1e-5 rad of the plan (the pass criterion);
+    """The toe simulated by its zero dynamics displaces no frame of the robot by more than 1 mm (the pass
+    criterion);
     Gamma_0 recomputed by pin.rnea on the 4x finer grid is reported, with its worst sample, and is small
     against m g L_p; the heel never goes below the ground."""
     rep = outcome_b.report
@@ -61,10 +62,11 @@ def test_passive_toe_on_the_fine_grid(outcome_b):
     reported = rep.violations["passive_toe"]
     assert reported.value == pytest.approx(np.max(np.abs(rep.tau[toe, 0])) / mgl, rel=1e-12)
     assert reported.passes(rep.tolerance) and reported.value <= 0.1
-    assert rep.violations["passive_toe_drift"].value * 0.01 <= 1e-5  # rad
+    assert rep.violations["passive_toe_drift"].value <= 1.0  # per mm
     assert np.all(rep.q[toe, 0] >= -1e-9)
     drift = toe_drift(b, outcome_b.trajectory)
-    assert drift is not None and drift.max_angle <= 1e-5, drift
+    assert drift is not None and drift.max_displacement <= 1e-3, drift
+    assert drift.max_displacement <= drift.max_angle * drift.reach + 1e-15
 
 
 def test_rear_foot_on_its_toe_at_the_impact(outcome_b):

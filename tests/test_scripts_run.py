@@ -83,3 +83,18 @@ def test_torque_smoothness_prints_a_row_per_sweep_point_and_refuses_a_missing_fi
     assert script("torque_smoothness").main([str(tmp_path / "none.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and "none.json" in err[0]
+
+
+def test_toe_drift_sensitivity_prints_toe_gaits_only_and_refuses_a_missing_file(script, capsys, tmp_path):
+    from gaitopt.provenance import repo_root
+
+    res = repo_root() / "results"
+    files = [str(res / "gait_A_1.00.json"), str(res / "gait_B-impactless_1.00.json")]
+    assert script("toe_drift_sensitivity").main(files) == 0
+    rows = capsys.readouterr().out.strip().splitlines()[2:]
+    assert len(rows) == 1 and rows[0].startswith("| gait_B-impactless_1.00.json |")  # gait A has no toe phase
+    cells = [c.strip() for c in rows[0].strip("|").split("|")]
+    plan_mm, mass_mm, com_mm = float(cells[4]), float(cells[5].split()[0]), float(cells[6].split()[0])
+    assert plan_mm <= 1.0 and plan_mm < min(mass_mm, com_mm)  # the plan drifts less than the model is sure of
+    assert script("toe_drift_sensitivity").main([str(tmp_path / "none.json")]) == 2
+    assert capsys.readouterr().err.strip().startswith("error: ")

@@ -145,14 +145,14 @@ def test_lifted_states_and_boundary_conditions(outcome):
 
 def test_passive_toe_on_the_verification_grid(outcome):
     """Gamma_0 by pin.rnea on the verification's 4x finer grid vanishes (the sampler's sddot is (31)),
-    and the toe simulated by its zero dynamics stays within 1e-5 rad of the plan; the speed limits hold
+    and the toe simulated by its zero dynamics displaces no frame by more than 1 mm; the speed limits hold
     there (the path's speed hull)."""
     rep = outcome.report
     prob = outcome.problem
     toe = np.array([p == "toe" for p in rep.phase])
     mgl = prob.biped.mass * prob.biped.gravity * prob.biped.foot_length
     assert np.max(np.abs(rep.tau[toe, 0])) / mgl <= 1e-8
-    assert rep.violations["passive_toe_drift"].value * 0.01 <= 1e-5  # rad
+    assert rep.violations["passive_toe_drift"].value <= 1.0  # per mm of a frame's displacement
     assert np.all(np.abs(rep.v[toe]) <= prob.biped.limits.velocity * (1 + 1e-9))
     Tf, Tr = outcome.trajectory.durations["flat"], outcome.trajectory.durations["toe"]
     _, qd, _ = outcome.trajectory.sample(Tf + np.linspace(1e-9, Tr - 1e-9, 40 * NODES + 1))

@@ -236,7 +236,7 @@ def test_two_phases_junction_and_toe_terms(problem):
     # the residual toe torque is reported, not a pass criterion; what it does to the motion decides: a toe
     # held still against the weight's moment would fall, so the simulated drift fails
     assert r.violations["passive_toe"].value > 1e-2 and "passive_toe" not in r.failed()
-    assert "passive_toe_drift" in r.failed() and r.violations["passive_toe_drift"].value * 0.01 > 1e-5
+    assert "passive_toe_drift" in r.failed() and r.violations["passive_toe_drift"].value > 1.0  # per mm
     assert r.max_violation >= r.violations["passive_toe_drift"].value
 
 

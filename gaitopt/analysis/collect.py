@@ -24,8 +24,9 @@ def named_results(paths):
 
 def table_main(argv, description: str, header: list[str], row) -> int:
     """The main of a script that prints a Markdown table of one row per result: ``row(name, rf)`` -> the
-    row's cells (str) for ``header``; files from the command line (result JSONs or sweep CSVs). Exit 0,
-    or 2 with one line on stderr for a file that cannot be read."""
+    row's cells (str) for ``header``, or None for a result the table does not apply to; files from the
+    command line (result JSONs or sweep CSVs). Exit 0, or 2 with one line on stderr for a file that
+    cannot be read."""
     import argparse
     import sys
 
@@ -38,7 +39,9 @@ def table_main(argv, description: str, header: list[str], row) -> int:
     print("|" + "---|" * len(header))
     try:
         for name, rf in named_results(args.files):
-            print("| " + " | ".join(row(name, rf)) + " |")
+            cells = row(name, rf)
+            if cells is not None:
+                print("| " + " | ".join(cells) + " |")
     except (InputError, OSError, KeyError, ValueError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2

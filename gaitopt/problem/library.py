@@ -91,7 +91,8 @@ def passive_toe(biped) -> PathConstraint:
     would have to produce it. What it means physically is whether the toe, moved by its zero dynamics
     with the actuated joints following the plan, follows the planned angle. The verification simulates
     that (:func:`gaitopt.verify.underactuated.toe_drift`, reported as ``passive_toe_drift``), and the
-    drift must stay within 1e-5 rad of the plan. The residual torque on the fine grid is reported, but
+    drift may displace no frame of the robot by more than 1 mm (the reasoning at
+    :data:`gaitopt.verify.check.DRIFT_TOLERANCE_M`). The residual torque on the fine grid is reported, but
     it is not a pass criterion (PASSIVE_TOE_TOLERANCE, README "Verification and the passive toe").
     Measured on gait B at 1 m/s (calibrated robot, N = 10): residuals of 0.017-0.019 m g L_p alternate
     in sign at the quarter points of the toe intervals just after heel-off, while the toe drifts 1.2e-6

@@ -227,11 +227,21 @@ class ResultFile:
         self.check_robot(biped)
         return self.spec.problem(biped, dyn)
 
+    def planned_trajectory(self):
+        """The stored fine-grid samples as a :class:`~gaitopt.transcription.base.Trajectory` (cubic Hermite
+        between the samples, :func:`gaitopt.solve.warm.hermite_sampler`); None without a trajectory."""
+        from gaitopt.solve.warm import hermite_sampler
+        from gaitopt.transcription.base import Trajectory
+
+        tr = self.trajectory
+        if tr is None:
+            return None
+        return Trajectory(tr.durations(), hermite_sampler(tr.t, tr.q, tr.v, tr.a), np.unique(tr.t))
+
     def warm_start(self, dyn):
         """A :class:`~gaitopt.solve.warm.WarmStart` from the stored fine-grid samples (see
         :mod:`gaitopt.solve.warm`); V+ and the impulse recomputed by ``dyn``'s impact map."""
-        from gaitopt.solve.warm import WarmStart, hermite_sampler, impact_values
-        from gaitopt.transcription.base import Trajectory
+        from gaitopt.solve.warm import WarmStart, impact_values
 
         tr = self.trajectory
         if tr is None or self.impact is None:
@@ -239,7 +249,7 @@ class ResultFile:
         if tuple(self.model.joint_names) != tuple(dyn.biped.joint_names):
             raise InputError(f"{self.path or 'result'}: 'model.joint_names' do not match the joints of the robot "
                              f"{dyn.biped.source}")
-        traj = Trajectory(tr.durations(), hermite_sampler(tr.t, tr.q, tr.v, tr.a), np.unique(tr.t))
+        traj = self.planned_trajectory()
         values = impact_values(dyn, tr.q[-1], self.impact.v_minus)
         if not all(np.all(np.isfinite(v)) for v in values.values()):
             raise InputError(f"{self.path or 'result'}: the impact map at its final state is not finite")

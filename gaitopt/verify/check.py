@@ -165,14 +165,23 @@ def _path_violations(S, ctx, tolerance: float) -> tuple[dict[str, Violation], li
     return out, failures
 
 
-#: scale (rad) and pass threshold (scaled) of ``passive_toe_drift``: the simulated toe angle within
-#: 1e-5 rad (0.0006 deg) of the planned one
-DRIFT_SCALE, DRIFT_TOLERANCE = 0.01, 1e-3
+#: scale (m) and pass threshold (scaled) of ``passive_toe_drift``: the drift of the simulated toe angle
+#: from the planned one may displace no frame of the robot by more than 1 mm (the angle times the frame's
+#: distance from the toe line, :func:`gaitopt.verify.underactuated.toe_drift`). Why 1 mm (README
+#: "Verification and the passive toe"): it is what the model itself cannot promise. On the committed gait B
+#: at 1 m/s (toe phase 0.18 s, reach 0.77 m) the plan drifts 3e-3 mm; the same plan on a robot with a
+#: segment 1 % heavier drifts up to 0.11 mm, and with the trunk's centre of mass 1 cm off 1.3 mm
+#: (``scripts/toe_drift_sensitivity.py``). A real robot's toe follows the plan no better than its
+#: model's parameters allow, and 1 mm is also 1/20 of the swing clearance (20 mm). The threshold was
+#: 1e-5 rad (8e-3 mm at that reach) until 2026-12-24: a hundred times below the parameters' effect, it
+#: made the toe gaits refine their meshes for a precision nothing else in the model has.
+DRIFT_SCALE_M, DRIFT_TOLERANCE_M = 1e-3, 1.0
 
 
 def _drift_violations(ctx, trajectory) -> dict[str, Violation]:
     """``passive_toe_drift``: the zero dynamics of the passive toe simulated over each phase where a
-    passive-toe term applies (:func:`gaitopt.verify.underactuated.toe_drift`)."""
+    passive-toe term applies (:func:`gaitopt.verify.underactuated.toe_drift`), reported as the largest
+    displacement of a frame of the robot it causes (per mm)."""
     from gaitopt.verify.underactuated import toe_drift
 
     out = {}
@@ -185,9 +194,11 @@ def _drift_violations(ctx, trajectory) -> dict[str, Violation]:
             d = toe_drift(ctx.biped, trajectory, ph)
             if d is not None:
                 out[f"{term.name}_drift"] = Violation(
-                    f"{term.name}_drift", d.max_angle / DRIFT_SCALE,
-                    f"{ph} phase, |q0 simulated - planned| max (final {d.final_angle:.2e} rad, rate {d.max_rate:.2e} rad/s)",
-                    "per 0.01 rad (zero dynamics simulated by RK4 with pin.crba / pin.rnea)", DRIFT_TOLERANCE)
+                    f"{term.name}_drift", d.max_displacement / DRIFT_SCALE_M,
+                    f"{ph} phase, |q0 simulated - planned| max {d.max_angle:.2e} rad at a reach of {d.reach:.3f} m "
+                    f"(final {d.final_angle:.2e} rad, rate {d.max_rate:.2e} rad/s)",
+                    "per 1 mm of a frame's displacement (zero dynamics simulated by RK4 with pin.crba / pin.rnea)",
+                    DRIFT_TOLERANCE_M)
     return out
 
 

@@ -11,6 +11,14 @@ Gamma_0 is a discretisation error. :func:`toe_drift` measures what that error me
 integrates the zero dynamics (RK4) from the planned state at heel-off, with the actuated joints
 following the plan exactly (as a perfect joint tracker would make them), and reports how far the toe
 angle the robot would really have drifts from the planned one (rad), and its rate (rad/s).
+
+A drift delta of the root joint turns the whole robot rigidly about the toe line, so a point at distance
+r from that line moves by r |delta|. The drift is therefore also reported as the largest displacement of
+any frame of the robot it causes (m): max over the phase of |delta(t)| r_max(t), with r_max(t) the
+largest distance of a frame origin (joints, bodies, trunk centre, sole corners) from the toe line at the
+planned posture, from the root's column of the joint Jacobian (``pin.computeJointJacobians``): a frame
+at p moves at v_0 + omega x p per unit of qd0. That displacement is the pass criterion
+(:data:`gaitopt.verify.check.DRIFT_TOLERANCE_M`, with its reasoning).
 """
 
 from __future__ import annotations
@@ -24,12 +32,28 @@ import pinocchio as pin
 @dataclass
 class ToeDrift:
     """max_angle (rad), max_rate (rad/s): largest |q0_sim - q0_plan| and |qd0_sim - qd0_plan| over the
-    toe phase; final_angle (rad): the difference at the impact; steps: RK4 steps used."""
+    toe phase; final_angle (rad): the difference at the impact; steps: RK4 steps used;
+    max_displacement (m): the largest displacement of a frame of the robot the drift causes,
+    max_t |q0_sim - q0_plan| r_max(t); reach (m): the largest r_max(t), a frame's distance from the toe
+    line."""
 
     max_angle: float
     max_rate: float
     final_angle: float
     steps: int
+    max_displacement: float
+    reach: float
+
+
+def toe_line_reach(model, data, q) -> float:
+    """The largest distance (m) of a frame origin of ``model`` from the root joint's axis at ``q``: the
+    displacement of that frame per radian of the root joint, |v_0 + omega x p| with (v_0, omega) the
+    root's column of the joint Jacobian in the world frame (``pin.computeJointJacobians``)."""
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    col = data.J[:, 0]
+    p = np.array([f.translation for f in data.oMf])
+    return float(np.max(np.linalg.norm(col[:3] + np.cross(col[3:], p), axis=1)))
 
 
 def toe_drift(biped, trajectory, phase: str = "toe", steps: int = 400) -> ToeDrift | None:
@@ -58,7 +82,7 @@ def toe_drift(biped, trajectory, phase: str = "toe", steps: int = 400) -> ToeDri
 
     q, v, _ = plan(t0)
     x = np.array([q[0], v[0]])
-    worst_q = worst_v = 0.0
+    worst_q = worst_v = worst_d = reach = 0.0
     for k in range(steps):
         t = t0 + k * h
         k1 = f(t, x)
@@ -67,5 +91,7 @@ def toe_drift(biped, trajectory, phase: str = "toe", steps: int = 400) -> ToeDri
         k4 = f(t + h, x + h * k3)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         qp, vp, _ = plan(t + h)
+        r = toe_line_reach(model, data, qp)
         worst_q, worst_v = max(worst_q, abs(x[0] - qp[0])), max(worst_v, abs(x[1] - vp[0]))
-    return ToeDrift(float(worst_q), float(worst_v), float(x[0] - qp[0]), steps)
+        worst_d, reach = max(worst_d, abs(x[0] - qp[0]) * r), max(reach, r)
+    return ToeDrift(float(worst_q), float(worst_v), float(x[0] - qp[0]), steps, float(worst_d), float(reach))

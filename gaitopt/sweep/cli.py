@@ -74,6 +74,9 @@ def add_parser(subparsers) -> None:
                                           "beside the paper's and whether it holds.")
     r.add_argument("csv", nargs="?", default=None, help="sweep CSV (default results/sweep/sweep.csv)")
     r.add_argument("--out", default=None, help="report file (default results/REPORT.md)")
+    r.add_argument("--against", default=None, metavar="CSV",
+                   help="another sweep CSV of the robot by another transcription (e.g. results/sweep-spline/"
+                        "sweep.csv): each claim on both, and the costs at every point both verified")
     r.set_defaults(handler=run_report_cmd)
 
 
@@ -212,5 +215,5 @@ def run_report_cmd(args: argparse.Namespace) -> int:
 
     csv = args.csv or repo_root() / "results" / "sweep" / "sweep.csv"
     out = args.out or repo_root() / "results" / "REPORT.md"
-    print(f"wrote {write_report(csv, out)}")
+    print(f"wrote {write_report(csv, out, args.against)}")
     return 0

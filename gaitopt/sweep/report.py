@@ -129,7 +129,9 @@ def impactless_ratios(data: dict) -> list[tuple[float, float, float, float]]:
     return [(float(x), float(b), float(i), float(i / b)) for x, b, i in zip(v, jb, ji)]
 
 
-def render(rows: list[dict], source: str) -> str:
+def render(rows: list[dict], source: str, comparison: list[str] | None = None) -> str:
+    """REPORT.md of a sweep's ``rows``; ``comparison``: Markdown lines appended (the section of
+    :func:`gaitopt.sweep.compare.render_comparison`)."""
     from gaitopt import __version__
     from gaitopt.provenance import git_commit
 
@@ -154,14 +156,24 @@ def render(rows: list[dict], source: str) -> str:
         lines += ["", "Impactless B against B at each common verified speed:", "",
                   "| m/s | J_B | J_B impactless | ratio |", "| --- | --- | --- | --- |"]
         lines += [f"| {v:.2f} | {jb:.1f} | {ji:.1f} | {r:.3f} |" for v, jb, ji, r in ratios]
+    if comparison:
+        lines += [""] + comparison
     return "\n".join(lines) + "\n"
 
 
-def write_report(csv_path, out_path):
+def write_report(csv_path, out_path, against=None):
+    """Write the report of the sweep CSV ``csv_path`` to ``out_path`` (atomically); ``against``: another
+    sweep CSV of the same robot by another transcription, compared claim by claim and point by point
+    (:mod:`gaitopt.sweep.compare`)."""
     from gaitopt.io import atomic_write_text
+    from gaitopt.sweep.compare import compare_sweeps, method_label, render_comparison
 
     rows = read_csv(csv_path)
-    return atomic_write_text(out_path, render(rows, str(csv_path)))
+    section = None
+    if against is not None:
+        cmp = compare_sweeps(rows, read_csv(against), (method_label(csv_path), method_label(against)))
+        section = render_comparison(cmp, str(against))
+    return atomic_write_text(out_path, render(rows, str(csv_path), section))
 
 
 __all__ = ["Claim", "claims", "render", "write_report", "crossing", "impactless_ratios"]

@@ -23,7 +23,7 @@ the separated rule is then Hermite-Simpson's fourth-order collocation of the toe
 as the spline method's toe time law is (:mod:`gaitopt.transcription.toe_path`); v0 is the cubic Hermite
 of (v0, a0) and a0 the quadratic through a_k, a_m, a_k+1 (the sampler's interpolants). Measured on gait
 B's long toe rotation at 1 m/s (calibrated robot, from gait A's optimum, local refinements): the toe's
-simulated drift met 1e-5 rad after 3 refinements in 56 s, against 5 refinements in 325 s with a0
+simulated drift met the bound of then (1e-5 rad) after 3 refinements in 56 s, against 5 refinements in 325 s with a0
 piecewise linear. Path constraints are imposed at every point, the cost integrated by Simpson's
 rule (exact for the cubic pieces' polynomial parts). Because each point's
 variables are its own, the path constraints' derivatives are block diagonal: the NLP assembles the

@@ -72,8 +72,8 @@ def render_comparison(cmp: MethodComparison, source: str) -> list[str]:
     a, b = cmp.labels
     mark = {True: "holds", False: "does not hold", None: "not measurable"}
     lines = [f"## Against the {b} sweep (`{source}`)", "",
-             f"Each claim on each sweep; a claim that holds for one transcription only is a property of that "
-             f"transcription, not of the robot.", "",
+             "Each claim on each sweep; a claim that holds for one transcription only is a property of that "
+             "transcription, not of the robot.", "",
              f"| claim | {a} | {b} | holds for |", "| --- | --- | --- | --- |"]
     for key, (c1, c2) in cmp.verdicts.items():
         lines.append(f"| {key} | {mark[c1.holds]}: {c1.measured} | {mark[c2.holds]}: {c2.measured} | "

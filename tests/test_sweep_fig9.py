@@ -1,12 +1,14 @@
-"""CI reproduction of Fig. 9 (Section V-C) from the committed sweep of the calibrated robot.
+"""CI reproduction of Fig. 9 (Section V-C) from the committed sweeps of the calibrated robot, by dt and by
+the paper's splines (compare like with like: the paper's numbers are optima of its splines).
 
-``results/sweep`` is written by the README's sweep command (gaits A, B and impactless B, 0.2-2.4 m/s,
-each gait seeded at 1 m/s from the committed results, every point revisited from its neighbours; about
-46 minutes on 2 cores, README "Speed sweeps"). Here every verified point of it is re-solved at this commit on its own mesh, warm from its own
+``results/sweep`` (dt) and ``results/sweep-spline`` are written by the README's sweep commands (gaits A,
+B and impactless B, 0.2-2.4 m/s, each gait seeded at 1 m/s from the committed results, every point
+revisited from its neighbours; about 46 minutes on 2 cores for dt, README "Speed sweeps"). Here every
+verified point of each is re-solved at this commit on its own mesh (or spline grid), warm from its own
 optimum (:func:`gaitopt.sweep.regression.resolve`, the regression guard's re-solve): it must again be a
 verified optimum, within the guard's TOLERANCE of its recorded cost. The paper's claims are then
 evaluated on the re-solved costs by the criteria of ``gaitopt report``
-(:func:`gaitopt.sweep.report.claims`): each claim that holds in the committed sweep is asserted, each
+(:func:`gaitopt.sweep.report.claims`): each claim that holds in a committed sweep is asserted, each
 one that does not is an xfail(strict=True) with its numbers, never a loosened assertion. The failed
 points (above each gait's maximum speed: every start tried converged to an optimum that failed the
 fine-grid verification, or did not converge) are taken as the CSV records them."""
@@ -21,77 +23,97 @@ from gaitopt.sweep.regression import TOLERANCE, resolve
 from gaitopt.sweep.report import claims
 from gaitopt.sweep.store import read_csv
 
-#: about 8 minutes on 2 cores (36 re-solves): outside the default run (pyproject's addopts), run by .ci/run as its
-#: second step (``python -m pytest -q -m slow``)
+#: about 8 minutes on 2 cores (the dt sweep's 36 re-solves, the splines' faster): outside the default run
+#: (pyproject's addopts), run by .ci/run as its second step (``python -m pytest -q -m slow``)
 pytestmark = pytest.mark.slow
 
-SWEEP = repo_root() / "results" / "sweep"
-if not (SWEEP / "sweep.csv").is_file():
-    pytest.skip("needs the committed sweep results/sweep (README, Speed sweeps)", allow_module_level=True)
+#: the committed sweeps of the calibrated robot, by transcription (README "Speed sweeps")
+SWEEPS = {"dt": repo_root() / "results" / "sweep", "spline": repo_root() / "results" / "sweep-spline"}
+if not all((d / "sweep.csv").is_file() for d in SWEEPS.values()):
+    pytest.skip("needs the committed sweeps results/sweep and results/sweep-spline (README, Speed sweeps)",
+                allow_module_level=True)
 
-ROWS = read_csv(SWEEP / "sweep.csv")
-VERIFIED = [r for r in ROWS if r["status"] == "optimal"]
-
-
-@pytest.fixture(scope="module")
-def resolved() -> dict:
-    """(gait, speed) -> the re-solve's row, for every verified point (two processes)."""
-    paths = [str(SWEEP / r["json"]) for r in VERIFIED]
-    with cf.ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as ex:
-        rows = list(ex.map(resolve, paths))
-    return {(r["gait"], float(r["speed"])): row for r, row in zip(VERIFIED, rows)}
+ROWS = {name: read_csv(d / "sweep.csv") for name, d in SWEEPS.items()}
 
 
-@pytest.fixture(scope="module")
-def verdicts(resolved) -> dict:
-    """claim key -> Claim, on the sweep's rows with each verified point's re-solved cost."""
+def _verified(name):
+    return [r for r in ROWS[name] if r["status"] == "optimal"]
+
+
+_RESOLVED: dict = {}
+
+
+def resolved(name) -> dict:
+    """(gait, speed) -> the re-solve's row, for every verified point of sweep ``name`` (two processes;
+    once per sweep)."""
+    if name not in _RESOLVED:
+        paths = [str(SWEEPS[name] / r["json"]) for r in _verified(name)]
+        with cf.ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as ex:
+            rows = list(ex.map(resolve, paths))
+        _RESOLVED[name] = {(r["gait"], float(r["speed"])): row for r, row in zip(_verified(name), rows)}
+    return _RESOLVED[name]
+
+
+def verdicts(name) -> dict:
+    """claim key -> Claim, on sweep ``name``'s rows with each verified point's re-solved cost."""
     rows = []
-    for r in ROWS:
+    for r in ROWS[name]:
         row = dict(r)
         if r["status"] == "optimal":
-            row["cost"] = float(resolved[(r["gait"], float(r["speed"]))]["cost"])
+            row["cost"] = float(resolved(name)[(r["gait"], float(r["speed"]))]["cost"])
         rows.append(row)
     return {c.key: c for c in claims(rows)}
 
 
-def test_every_verified_point_re_solves_to_its_cost(resolved):
+@pytest.mark.parametrize("name", sorted(SWEEPS))
+def test_every_verified_point_re_solves_to_its_cost(name):
     bad = []
-    for r in VERIFIED:
-        row = resolved[(r["gait"], float(r["speed"]))]
+    for r in _verified(name):
+        row = resolved(name)[(r["gait"], float(r["speed"]))]
         if row["status"] != "optimal" or abs(float(row["cost"]) - float(r["cost"])) > TOLERANCE * float(r["cost"]):
             bad.append(f"{r['gait']} {float(r['speed']):g} m/s: {row['status']}, J {float(row['cost']):.1f} "
                        f"against {float(r['cost']):.1f} recorded")
     assert not bad, "; ".join(bad)
 
 
-def test_the_re_solved_verdicts_are_the_committed_ones(verdicts):
+@pytest.mark.parametrize("name", sorted(SWEEPS))
+def test_the_re_solved_verdicts_are_the_committed_ones(name):
     """The claims on the re-solved costs say what they say on the committed CSV (gaitopt report)."""
-    committed = {c.key: c.holds for c in claims(ROWS)}
-    assert {k: c.holds for k, c in verdicts.items()} == committed
+    committed = {c.key: c.holds for c in claims(ROWS[name])}
+    assert {k: c.holds for k, c in verdicts(name).items()} == committed
 
 
-# the claims of Section V-C (gaitopt report's keys) that hold in the committed sweep, and those that do
+# the claims of Section V-C (gaitopt report's keys) that hold in each committed sweep, and those that do
 # not, with the committed sweep's numbers (README "Speed sweeps")
-HOLDS = ("crossing", "max_speed", "step_length", "toe_angle")
+HOLDS = {"dt": ("crossing", "max_speed", "step_length", "toe_angle"),
+         "spline": ("crossing", "step_length", "toe_angle", "duration")}
 DOES_NOT_HOLD = {
-    "impactless": "impactless B costs 1.54-1.64x B at every common speed 0.2-1.8 m/s (+64.4 % at 1.2 m/s): "
-                  "landing at rest costs more than the impact on this robot",
-    "duration": "B's step duration spreads 40.3 % over 1.0-2.4 m/s (0.309 to 0.475 s)",
+    "dt": {
+        "impactless": "impactless B costs 1.54-1.64x B at every common speed 0.2-1.8 m/s (+64.4 % at 1.2 m/s): "
+                      "landing at rest costs more than the impact on this robot",
+        "duration": "B's step duration spreads 40.3 % over 1.0-2.4 m/s (0.309 to 0.475 s)",
+    },
+    "spline": {
+        "max_speed": "v_max B 1.0625 against A 1.525 m/s",
+        "impactless": "impactless B costs +60.8 % over B at 0.8 m/s",
+    },
 }
 
 
-@pytest.mark.parametrize("key", sorted(HOLDS))
-def test_claim_holds(verdicts, key):
-    c = verdicts[key]
-    assert c.holds is True, f"{key}: {c.measured}"
+@pytest.mark.parametrize("name,key", [(n, k) for n in sorted(SWEEPS) for k in sorted(HOLDS[n])])
+def test_claim_holds(name, key):
+    c = verdicts(name)[key]
+    assert c.holds is True, f"{name} {key}: {c.measured}"
 
 
-@pytest.mark.parametrize("key", [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=why))
-                                 for k, why in sorted(DOES_NOT_HOLD.items())])
-def test_claim_that_does_not_hold(verdicts, key):
-    c = verdicts[key]
-    assert c.holds is True, f"{key}: {c.measured}"
+@pytest.mark.parametrize("name,key", [pytest.param(n, k, marks=pytest.mark.xfail(strict=True, reason=why))
+                                      for n in sorted(SWEEPS) for k, why in sorted(DOES_NOT_HOLD[n].items())])
+def test_claim_that_does_not_hold(name, key):
+    c = verdicts(name)[key]
+    assert c.holds is True, f"{name} {key}: {c.measured}"
 
 
-def test_every_claim_is_stated_here(verdicts):
-    assert set(HOLDS) | set(DOES_NOT_HOLD) == set(verdicts) and not set(HOLDS) & set(DOES_NOT_HOLD)
+@pytest.mark.parametrize("name", sorted(SWEEPS))
+def test_every_claim_is_stated_here(name):
+    assert set(HOLDS[name]) | set(DOES_NOT_HOLD[name]) == set(verdicts(name))
+    assert not set(HOLDS[name]) & set(DOES_NOT_HOLD[name])

@@ -86,7 +86,7 @@ def test_the_re_solved_verdicts_are_the_committed_ones(name):
 # the claims of Section V-C (gaitopt report's keys) that hold in each committed sweep, and those that do
 # not, with the committed sweep's numbers (README "Speed sweeps")
 HOLDS = {"dt": ("crossing", "max_speed", "step_length", "toe_angle"),
-         "spline": ("crossing", "step_length", "toe_angle", "duration")}
+         "spline": ("crossing", "max_speed", "step_length", "toe_angle")}
 DOES_NOT_HOLD = {
     "dt": {
         "impactless": "impactless B costs 1.54-1.64x B at every common speed 0.2-1.8 m/s (+64.4 % at 1.2 m/s): "
@@ -94,8 +94,8 @@ DOES_NOT_HOLD = {
         "duration": "B's step duration spreads 40.3 % over 1.0-2.4 m/s (0.309 to 0.475 s)",
     },
     "spline": {
-        "max_speed": "v_max B 1.0625 against A 1.525 m/s",
-        "impactless": "impactless B costs +60.8 % over B at 0.8 m/s",
+        "impactless": "impactless B costs 1.28-1.74x B at every common speed 0.2-1.8 m/s (+73.9 % at 0.6 m/s)",
+        "duration": "B's step duration spreads 33.4 % over 1.0-2.4 m/s (0.263 to 0.370 s)",
     },
 }
 

@@ -169,11 +169,11 @@ def _path_violations(S, ctx, tolerance: float) -> tuple[dict[str, Violation], li
 #: from the planned one may displace no frame of the robot by more than 1 mm (the angle times the frame's
 #: distance from the toe line, :func:`gaitopt.verify.underactuated.toe_drift`). Why 1 mm (README
 #: "Verification and the passive toe"): it is what the model itself cannot promise. On the committed gait B
-#: at 1 m/s (toe phase 0.18 s, reach 0.77 m) the plan drifts 3e-3 mm; the same plan on a robot with a
-#: segment 1 % heavier drifts up to 0.11 mm, and with the trunk's centre of mass 1 cm off 1.3 mm
+#: at 1 m/s (toe phase 0.18 s, reach 0.77 m) the plan drifts 0.02 mm; the same plan on a robot with a
+#: segment 1 % heavier drifts up to 0.13 mm, and with the trunk's centre of mass 1 cm off 1.3 mm
 #: (``scripts/toe_drift_sensitivity.py``). A real robot's toe follows the plan no better than its
 #: model's parameters allow, and 1 mm is also 1/20 of the swing clearance (20 mm). The threshold was
-#: 1e-5 rad (8e-3 mm at that reach) until 2026-12-24: a hundred times below the parameters' effect, it
+#: 1e-5 rad (8e-3 mm at that reach) until 1fb0c7c: up to 175 times below the parameters' effect, it
 #: made the toe gaits refine their meshes for a precision nothing else in the model has.
 DRIFT_SCALE_M, DRIFT_TOLERANCE_M = 1e-3, 1.0
 

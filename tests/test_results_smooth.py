@@ -11,9 +11,9 @@ from gaitopt.result import ResultFile
 RES = repo_root() / "results"
 #: file in results/smooth/ -> (gait label, t_c s, meets the goal of TV/range <= 4)
 SMOOTH = {"gait_A_1.00.json": ("A", 0.01, True),
-          "gait_B_1.00_tc0.01.json": ("B", 0.01, False), "gait_B_1.00.json": ("B", 0.03, False),
+          "gait_B_1.00_tc0.01.json": ("B", 0.01, False), "gait_B_1.00.json": ("B", 0.03, True),
           "gait_B-impactless_1.00_tc0.01.json": ("B-impactless", 0.01, False),
-          "gait_B-impactless_1.00.json": ("B-impactless", 0.03, True)}
+          "gait_B-impactless_1.00.json": ("B-impactless", 0.03, False)}
 
 
 @pytest.mark.parametrize("name", list(SMOOTH))

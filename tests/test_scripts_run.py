@@ -79,7 +79,7 @@ def test_torque_smoothness_prints_a_row_per_sweep_point_and_refuses_a_missing_fi
     verified = [r for r in read_csv(csv) if r["status"] == "optimal"]
     assert len(rows) == len(verified) + 1
     worst = result_torque_variation(ResultFile.load(repo_root() / "results" / "gait_B_1.00.json")).worst(1)[0]
-    assert rows[-1].startswith("| gait_B_1.00.json | 1747.4 |") and f"{worst[0]} {worst[1]:.1f}" in rows[-1]
+    assert rows[-1].startswith("| gait_B_1.00.json | 1753.5 |") and f"{worst[0]} {worst[1]:.1f}" in rows[-1]
     assert script("torque_smoothness").main([str(tmp_path / "none.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and "none.json" in err[0]

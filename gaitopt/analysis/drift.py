@@ -55,13 +55,13 @@ def drift_sensitivity(biped, trajectory, phase: str = "toe", mass_rel: float = 0
     if plan is None:
         return None
     model = biped.chain
+    shifts = [s * com_shift * e for e in np.eye(3) for s in (1.0, -1.0)]
     mass, com = {}, {}
     for j in range(1, model.njoints):
         if model.inertias[j].mass <= 0:
             continue
         name = model.names[j]
         mass[name] = toe_drift(_perturbed(model, j, 1.0 + mass_rel), trajectory, phase)
-        shifts = [s * com_shift * e for e in np.eye(3) for s in (1.0, -1.0)]
         com[name] = max((toe_drift(_perturbed(model, j, shift=d), trajectory, phase) for d in shifts),
                         key=lambda d: d.max_displacement)
     return DriftSensitivity(plan, mass, com)

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from gaitopt.sweep.layout import speed_key
 from gaitopt.sweep.report import Claim, claims
 
 
@@ -50,11 +51,13 @@ def compare_sweeps(rows_1: list[dict], rows_2: list[dict], labels: tuple[str, st
     c1 = {c.key: c for c in claims(rows_1)}
     c2 = {c.key: c for c in claims(rows_2)}
 
-    def verified(rows):
-        return {(r["gait"], round(float(r["speed"]), 4)): float(r["cost"]) for r in rows if r["status"] == "optimal"}
+    def verified(rows):  # (gait, the store's speed key) -> (speed, cost)
+        return {(r["gait"], speed_key(float(r["speed"]))): (float(r["speed"]), float(r["cost"]))
+                for r in rows if r["status"] == "optimal"}
 
     v1, v2 = verified(rows_1), verified(rows_2)
-    pairs = [(g, v, v1[g, v], v2[g, v]) for g, v in sorted(set(v1) & set(v2))]
+    both = sorted(set(v1) & set(v2), key=lambda k: (k[0], v1[k][0]))
+    pairs = [(k[0], v1[k][0], v1[k][1], v2[k][1]) for k in both]
     return MethodComparison(tuple(labels), {k: (c1[k], c2[k]) for k in c1 if k in c2}, pairs)
 
 

@@ -1,0 +1,129 @@
+"""The paper's experiment (spline gaits A and B at 1 m/s) on the robot and on one-at-a-time variants of it:
+each documented calibration range at its two ends (issue 17, goal 1: which target moves with which
+parameter, and how far).
+
+    nice -n 10 python scripts/paper_experiment_scan.py [--robot PATH] [--only NAME ...] [--workers 2]
+        [--guess-a RESULT] [--guess-b RESULT] [--csv PATH] [--md PATH]
+
+Each variant is the robot file with one range of gaitopt/analysis/calibration.py's RANGES set to its low
+or high end (the trunk keeping the total mass), solved by gaitopt/analysis/experiment.py: spline gait A
+warm from --guess-a (default: the committed results/gait_A_1.00_spline.json), then spline gait B from
+--guess-b (default results/gait_B_1.00_spline.json) and from the variant's own A by the short and the
+long toe rotation, the cheapest verified kept. The first row is the robot itself (the same starts).
+Variants run in --workers processes; each finished row is printed at once. --csv writes the tidy rows
+(one per variant, scan order), --md a table of them with the provenance; both atomically, at the end.
+Exit 0 when every row was computed (a variant whose gaits did not verify is a row saying so), 2 on bad
+input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import math
+import multiprocessing
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from datetime import datetime, timezone
+
+from gaitopt import __version__
+from gaitopt.analysis.calibration import RANGES
+from gaitopt.analysis.experiment import run_variant, scan_values
+from gaitopt.errors import InputError
+from gaitopt.io import atomic_write_text
+from gaitopt.provenance import git_commit, repo_root
+from gaitopt.result import ResultFile
+from gaitopt.robot.model import default_params_path, load_biped
+from gaitopt.robot.params import load_params
+
+COLUMNS = ("J_A", "T_A", "step_A", "impulse_A", "J_B", "T_f", "T_r", "toe_deg", "step_B", "impulse_B", "ratio")
+PAPER = {"J_A": 7090.0, "T_A": 0.39, "step_A": 0.39, "impulse_A": 0.0, "J_B": 3356.6, "T_f": 0.18, "T_r": 0.24,
+         "toe_deg": 36.9, "step_B": 0.42, "impulse_B": 0.0, "ratio": 0.47}
+
+
+def _fmt(key: str, v: float) -> str:
+    if not math.isfinite(v):
+        return "-"
+    if key.startswith("impulse"):
+        return f"{100 * v:.1f} %"
+    if key.startswith("J"):
+        return f"{v:.0f}"
+    return f"{v:.1f}" if key == "toe_deg" else f"{v:.3f}"
+
+
+def line(r: dict) -> str:
+    what = "robot" if r["parameter"] == "base" else f"{r['parameter']} = {r['value']:.4g}"
+    cells = "  ".join(f"{k} {_fmt(k, r[k])}" for k in COLUMNS)
+    return f"{what:<34s} {r['status_A'][:8]:>8s}/{r['status_B'][:8]:<8s} {cells}  B from {r['B_start'] or '-'}  met {r['met']}/{r['targets']}"
+
+
+def markdown(rows: list[dict], argv: list[str]) -> str:
+    head = ["variant", "A / B", *COLUMNS, "met", "missed"]
+    out = ["# The paper's experiment on one-at-a-time variants of the robot\n",
+           f"`python scripts/paper_experiment_scan.py {' '.join(argv)}`: gaitopt {__version__}, commit "
+           f"{git_commit()}, {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}. Spline gaits A and B at "
+           "1 m/s (N = 10); each variant is the robot with one documented range at one end (the trunk keeping the "
+           "total mass). A gait that did not verify meets no target.\n",
+           "| " + " | ".join(head) + " |", "|" + " --- |" * len(head),
+           "| paper | | " + " | ".join(_fmt(k, PAPER[k]) for k in COLUMNS) + " | | |"]
+    for r in rows:
+        what = "robot" if r["parameter"] == "base" else f"{r['parameter']} = {r['value']:.4g}"
+        out.append(f"| {what} | {r['status_A']} / {r['status_B']} | " + " | ".join(_fmt(k, r[k]) for k in COLUMNS)
+                   + f" | {r['met']}/{r['targets']} | {r['missed']} |")
+    return "\n".join(out) + "\n"
+
+
+def write_csv(path, rows: list[dict]) -> None:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, list(rows[0]))
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robot", default=str(default_params_path()))
+    ap.add_argument("--only", nargs="+", default=None, metavar="NAME", help="ranges to scan (default: all)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--guess-a", default=str(repo_root() / "results" / "gait_A_1.00_spline.json"))
+    ap.add_argument("--guess-b", default=str(repo_root() / "results" / "gait_B_1.00_spline.json"))
+    ap.add_argument("--csv", default=None)
+    ap.add_argument("--md", default=None)
+    a = ap.parse_args(argv)
+    try:
+        names = [r[0] for r in RANGES]
+        unknown = [n for n in (a.only or []) if n not in names]
+        if unknown:
+            raise InputError(f"unknown range {unknown[0]!r} (expected one of {', '.join(names)})")
+        if not 1 <= a.workers <= 8:
+            raise InputError(f"--workers must be 1 to 8, got {a.workers}")
+        biped = load_biped(a.robot)
+        for g in (a.guess_a, a.guess_b):
+            ResultFile.load(g, biped=biped)
+        tasks = [(None, math.nan)] + [t for t in scan_values(load_params(a.robot)) if a.only is None or t[0] in a.only]
+    except InputError as e:
+        print(f"paper_experiment_scan: error: {e}", file=sys.stderr)
+        return 2
+    rows: dict[int, dict] = {}
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(a.workers, mp_context=ctx) as pool:
+        futures = {pool.submit(run_variant, a.robot, n, v, a.guess_a, a.guess_b): i for i, (n, v) in enumerate(tasks)}
+        for f in as_completed(futures):
+            r = f.result()
+            rows[futures[f]] = r
+            print(f"{line(r)}  ({r['seconds']:.0f} s)", flush=True)
+    ordered = [rows[i] for i in sorted(rows)]
+    if a.csv:
+        write_csv(a.csv, ordered)
+        print(f"wrote {a.csv}")
+    if a.md:
+        atomic_write_text(a.md, markdown(ordered, argv))
+        print(f"wrote {a.md}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -2,14 +2,17 @@
 each documented calibration range at its two ends (issue 17, goal 1: which target moves with which
 parameter, and how far).
 
-    nice -n 10 python scripts/paper_experiment_scan.py [--robot PATH] [--only NAME ...] [--workers 2]
-        [--guess-a RESULT] [--guess-b RESULT] [--csv PATH] [--md PATH]
+    nice -n 10 python scripts/paper_experiment_scan.py [--robot PATH] [--set NAME=VALUE ...] [--only NAME ...]
+        [--workers 2] [--guess-a RESULT] [--guess-b RESULT] [--csv PATH] [--md PATH]
 
 Each variant is the robot file with one range of gaitopt/analysis/calibration.py's RANGES set to its low
 or high end (the trunk keeping the total mass), solved by gaitopt/analysis/experiment.py: spline gait A
 warm from --guess-a (default: the committed results/gait_A_1.00_spline.json), then spline gait B from
 --guess-b (default results/gait_B_1.00_spline.json) and from the variant's own A by the short and the
 long toe rotation, the cheapest verified kept. The first row is the robot itself (the same starts).
+--set changes ranges of the robot first (a combination to scan around: the first row is then that
+combination, and every variant changes one more range of it); --only NAME ... scans those ranges only,
+--only none none of them.
 Variants run in --workers processes; each finished row is printed at once. --csv writes the tidy rows
 (one per variant, scan order), --md a table of them with the provenance; both atomically, at the end.
 Exit 0 when every row was computed (a variant whose gaits did not verify is a row saying so), 2 on bad
@@ -19,17 +22,20 @@ input.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import math
 import multiprocessing
 import sys
+import tempfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from datetime import datetime, timezone
 
 from gaitopt import __version__
-from gaitopt.analysis.calibration import RANGES
+from gaitopt.analysis.calibration import RANGES, changes_of
 from gaitopt.analysis.experiment import run_variant, scan_values
+from gaitopt.analysis.variants import variant_biped
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_text
 from gaitopt.provenance import git_commit, repo_root
@@ -55,7 +61,8 @@ def _fmt(key: str, v: float) -> str:
 def line(r: dict) -> str:
     what = "robot" if r["parameter"] == "base" else f"{r['parameter']} = {r['value']:.4g}"
     cells = "  ".join(f"{k} {_fmt(k, r[k])}" for k in COLUMNS)
-    return f"{what:<34s} {r['status_A'][:8]:>8s}/{r['status_B'][:8]:<8s} {cells}  B from {r['B_start'] or '-'}  met {r['met']}/{r['targets']}"
+    status = f"{r['status_A'][:8]:>8s}/{r['status_B'][:8]:<8s}"
+    return f"{what:<34s} {status} {cells}  B from {r['B_start'] or '-'}  met {r['met']}/{r['targets']}"
 
 
 def markdown(rows: list[dict], argv: list[str]) -> str:
@@ -82,10 +89,32 @@ def write_csv(path, rows: list[dict]) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
+def parse_sets(items: list[str], names: list[str]) -> dict[str, float]:
+    """``NAME=VALUE`` items -> {range name: value} (InputError naming a bad item)."""
+    out = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq or name not in names:
+            raise InputError(f"--set {item!r}: expected NAME=VALUE with NAME one of {', '.join(names)}")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            raise InputError(f"--set {item!r}: {value!r} is not a number") from None
+        if not math.isfinite(out[name]):
+            raise InputError(f"--set {item!r}: not a finite number")
+    return out
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    with contextlib.ExitStack() as stack:
+        return _main(argv, stack)
+
+
+def _main(argv: list[str], stack) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robot", default=str(default_params_path()))
+    ap.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE", help="ranges changed in every row")
     ap.add_argument("--only", nargs="+", default=None, metavar="NAME", help="ranges to scan (default: all)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--guess-a", default=str(repo_root() / "results" / "gait_A_1.00_spline.json"))
@@ -95,22 +124,25 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     try:
         names = [r[0] for r in RANGES]
-        unknown = [n for n in (a.only or []) if n not in names]
+        unknown = [n for n in (a.only or []) if n not in names + ["none"]]
         if unknown:
             raise InputError(f"unknown range {unknown[0]!r} (expected one of {', '.join(names)})")
         if not 1 <= a.workers <= 8:
             raise InputError(f"--workers must be 1 to 8, got {a.workers}")
-        biped = load_biped(a.robot)
+        sets = parse_sets(a.set, names)
+        d = stack.enter_context(tempfile.TemporaryDirectory())
+        robot = str(variant_biped(a.robot, changes_of(sets), d, tag="base").source) if sets else a.robot
+        biped = load_biped(robot)
         for g in (a.guess_a, a.guess_b):
             ResultFile.load(g, biped=biped)
-        tasks = [(None, math.nan)] + [t for t in scan_values(load_params(a.robot)) if a.only is None or t[0] in a.only]
+        tasks = [(None, math.nan)] + [t for t in scan_values(load_params(robot)) if a.only is None or t[0] in a.only]
     except InputError as e:
         print(f"paper_experiment_scan: error: {e}", file=sys.stderr)
         return 2
     rows: dict[int, dict] = {}
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(a.workers, mp_context=ctx) as pool:
-        futures = {pool.submit(run_variant, a.robot, n, v, a.guess_a, a.guess_b): i for i, (n, v) in enumerate(tasks)}
+        futures = {pool.submit(run_variant, robot, n, v, a.guess_a, a.guess_b): i for i, (n, v) in enumerate(tasks)}
         for f in as_completed(futures):
             r = f.result()
             rows[futures[f]] = r

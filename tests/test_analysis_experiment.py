@@ -63,6 +63,9 @@ def test_scan_script_refuses_bad_input_with_exit_2(script, capsys, tmp_path):
     assert scan.main(["--only", "bodies.nose.mass", "--robot", str(CALIBRATED)]) == 2
     assert scan.main(["--robot", str(CALIBRATED), "--guess-a", str(tmp_path / "none.json")]) == 2
     assert scan.main(["--robot", str(CALIBRATED), "--workers", "0"]) == 2
+    assert scan.main(["--robot", str(CALIBRATED), "--set", "foot.length=short"]) == 2
+    assert scan.main(["--robot", str(CALIBRATED), "--set", "foot.size=0.2"]) == 2
+    assert scan.main(["--robot", str(CALIBRATED), "--set", "foot.length=-0.1"]) == 2  # the robot file's own check
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and all(line.startswith("paper_experiment_scan: error:") for line in err)
-    assert "bodies.nose.mass" in err[0] and "none.json" in err[1]
+    assert len(err) == 6 and all(line.startswith("paper_experiment_scan: error:") for line in err)
+    assert "bodies.nose.mass" in err[0] and "none.json" in err[1] and "'short'" in err[3] and "foot.size" in err[4]

@@ -3,7 +3,7 @@ each documented calibration range at its two ends (issue 17, goal 1: which targe
 parameter, and how far).
 
     nice -n 10 python scripts/paper_experiment_scan.py [--robot PATH] [--set NAME=VALUE ...] [--only NAME ...]
-        [--workers 2] [--guess-a RESULT] [--guess-b RESULT] [--csv PATH] [--md PATH]
+        [--workers 2] [--guess-a RESULT] [--guess-b RESULT] [--csv PATH] [--md PATH] [--write PATH [--name NAME]]
 
 Each variant is the robot file with one range of gaitopt/analysis/calibration.py's RANGES set to its low
 or high end (the trunk keeping the total mass), solved by gaitopt/analysis/experiment.py: spline gait A
@@ -15,6 +15,9 @@ combination, and every variant changes one more range of it); --only NAME ... sc
 --only none none of them.
 Variants run in --workers processes; each finished row is printed at once. --csv writes the tidy rows
 (one per variant, scan order), --md a table of them with the provenance; both atomically, at the end.
+--write PATH writes the first row's robot (the robot with --set) as a parameter file with its URDF, each
+changed value's source saying "calibrated: scripts/paper_experiment_scan.py --set" with the targets it does
+not meet and its range's source, if both its gaits verified (else nothing is written, exit 1).
 Exit 0 when every row was computed (a variant whose gaits did not verify is a row saying so), 2 on bad
 input.
 """
@@ -33,9 +36,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from datetime import datetime, timezone
 
 from gaitopt import __version__
-from gaitopt.analysis.calibration import RANGES, changes_of
+from gaitopt.analysis.calibration import RANGE_SOURCE, RANGES, changes_of, header
 from gaitopt.analysis.experiment import run_variant, scan_values
-from gaitopt.analysis.variants import variant_biped
+from gaitopt.analysis.variants import variant_biped, with_fixed_total, write_variant
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_text
 from gaitopt.provenance import git_commit, repo_root
@@ -121,6 +124,8 @@ def _main(argv: list[str], stack) -> int:
     ap.add_argument("--guess-b", default=str(repo_root() / "results" / "gait_B_1.00_spline.json"))
     ap.add_argument("--csv", default=None)
     ap.add_argument("--md", default=None)
+    ap.add_argument("--write", default=None, metavar="PATH", help="the --set robot as a parameter file (+ URDF)")
+    ap.add_argument("--name", default=None, help="the written robot's name")
     a = ap.parse_args(argv)
     try:
         names = [r[0] for r in RANGES]
@@ -154,6 +159,25 @@ def _main(argv: list[str], stack) -> int:
     if a.md:
         atomic_write_text(a.md, markdown(ordered, argv))
         print(f"wrote {a.md}")
+    if a.write:
+        return write_robot(a, argv, sets, ordered[0])
+    return 0
+
+
+def write_robot(a, argv: list[str], sets: dict[str, float], row: dict) -> int:
+    """Write the --set robot of ``row`` (the scan's first) to ``a.write``, each changed value with its source."""
+    if row["status_A"] != "optimal" or row["status_B"] != "optimal":
+        print(f"the --set robot's gaits did not both verify ({row['status_A']}, {row['status_B']}): "
+              f"{a.write} not written")
+        return 1
+    changes = with_fixed_total(load_params(a.robot), changes_of(sets))
+    what = ("calibrated: scripts/paper_experiment_scan.py --set, the paper's experiment (splines, N = 10, gaits A "
+            "and B at 1 m/s) " + (f"(targets not met: {', '.join(row['missed'].split())})" if row["missed"]
+                                  else "(every target met)"))
+    src = {k: f"{what}; range: {RANGE_SOURCE.get(k, 'total mass kept: the trunk absorbs the legs')}" for k in changes}
+    write_variant(a.robot, changes, a.write, source=src, name=a.name,
+                  header=header(a.robot, what, argv, "scripts/paper_experiment_scan.py", "issue 17"))
+    print(f"wrote {a.write} and its URDF" + (f"; targets not met: {row['missed']}" if row["missed"] else ""))
     return 0
 
 

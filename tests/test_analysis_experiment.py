@@ -69,3 +69,30 @@ def test_scan_script_refuses_bad_input_with_exit_2(script, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 6 and all(line.startswith("paper_experiment_scan: error:") for line in err)
     assert "bodies.nose.mass" in err[0] and "none.json" in err[1] and "'short'" in err[3] and "foot.size" in err[4]
+
+
+def test_write_robot_writes_the_set_robot_with_its_sources_and_refuses_an_unverified_row(script, tmp_path):
+    from types import SimpleNamespace
+
+    from gaitopt.analysis.variants import get_value
+
+    scan = script("paper_experiment_scan")
+    sets = {"foot.length": 0.16, "joints.knee.velocity": 2.5, "bodies.thigh.mass": 5.0}
+    out = tmp_path / "paper.toml"
+    a = SimpleNamespace(robot=str(CALIBRATED), write=str(out), name="hydroid-paper")
+    argv = ["--set", "foot.length=0.16", "--only", "none", "--md", "x.md", "--write", str(out)]
+    bad = {"status_A": "optimal", "status_B": "verification_failed", "missed": ""}
+    assert scan.write_robot(a, argv, sets, bad) == 1 and not out.exists()
+    row = {"status_A": "optimal", "status_B": "optimal", "missed": "A.twist B.T_f"}
+    assert scan.write_robot(a, argv, sets, row) == 0
+    p, base = load_params(out), load_params(CALIBRATED)
+    params = dict(p.all_params())
+    assert p.name == "hydroid-paper" and params["foot.length"].value == pytest.approx(0.16)
+    assert params["joints.knee.velocity"].value == pytest.approx(2.5)
+    # the trunk keeps the total mass: it absorbs twice the thigh's change
+    assert get_value(p, "bodies.trunk.mass") == pytest.approx(get_value(base, "bodies.trunk.mass") - 2 * (5.0 - 4.75))
+    src = params["foot.length"].source
+    assert src.startswith("calibrated: scripts/paper_experiment_scan.py --set") and "not met: A.twist, B.T_f" in src
+    text = out.read_text()
+    assert "python scripts/paper_experiment_scan.py --set foot.length=0.16 --only none --write" in text
+    assert "x.md" not in text and (tmp_path / "paper.urdf").exists()

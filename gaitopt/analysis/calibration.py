@@ -154,22 +154,23 @@ def best_start(starts: list[StartResult]) -> StartResult | None:
     return select_best(ok) if ok else None
 
 
-def header(base, what: str, argv: list[str]) -> str:
-    """A written parameter file's description: what it is, and the command that wrote it."""
+def header(base, what: str, argv: list[str], script: str = "scripts/calibrate.py", issue: str = "issue 7") -> str:
+    """A written parameter file's description: what it is, and the command (``script`` with ``argv``) that wrote
+    it; ``issue``: the issue the calibration answers."""
     args, skip = [], False
-    for x in argv:  # the command without its --csv output (not part of the calibration)
-        if skip or x == "--csv":
+    for x in argv:  # the command without its --csv / --md outputs (not part of the calibration)
+        if skip or x in ("--csv", "--md"):
             skip = not skip
             continue
         args.append(x)
-    cmd = textwrap.wrap("python scripts/calibrate.py " + " ".join(args), 100, break_on_hyphens=False,
+    cmd = textwrap.wrap(f"python {script} " + " ".join(args), 100, break_on_hyphens=False,
                         subsequent_indent="    ")
     intro = textwrap.wrap(
         "Hydroid (LISV) biped, calibrated reconstruction of the paper's lost Table I (Tlalolini, Chevallereau "
         f"& Aoustin, 2011): the robot of {base} with the values whose source says \"calibrated: ...\" changed "
-        f"so that its optima walk like the paper's (issue 7; README \"Fidelity\"). {what}.", 100)
+        f"so that its optima walk like the paper's ({issue}; README \"Fidelity\"). {what}.", 100)
     return "\n".join([*[f"# {line}" for line in intro], "#",
-                      "# Written by scripts/calibrate.py, never edited by hand; the command:",
+                      f"# Written by {script}, never edited by hand; the command:",
                       *[f"#   {line}" for line in cmd], "#",
                       "# Its URDF is generated from it (python scripts/generate_urdf.py PATH); loading refuses a URDF that",
                       "# is not its fresh generation."])

@@ -15,6 +15,14 @@ def repo_root() -> Path:
     return Path(__file__).resolve().parent.parent
 
 
+def relative_path(path) -> str:
+    """``path`` relative to the checkout (``repo_root()``) if it lies inside it, else as given."""
+    try:
+        return str(Path(path).resolve().relative_to(repo_root()))
+    except ValueError:
+        return str(path)
+
+
 def problems_dir() -> Path:
     """Return ``repo_root()/"problems"``; raise InputError if it is missing."""
     d = repo_root() / "problems"

@@ -41,7 +41,7 @@ from gaitopt.analysis.experiment import run_variant, scan_values
 from gaitopt.analysis.variants import variant_biped, with_fixed_total, write_variant
 from gaitopt.errors import InputError
 from gaitopt.io import atomic_write_text
-from gaitopt.provenance import git_commit, repo_root
+from gaitopt.provenance import git_commit, relative_path, repo_root
 from gaitopt.result import ResultFile
 from gaitopt.robot.model import default_params_path, load_biped
 from gaitopt.robot.params import load_params
@@ -176,7 +176,7 @@ def write_robot(a, argv: list[str], sets: dict[str, float], row: dict) -> int:
                                   else "(every target met)"))
     src = {k: f"{what}; range: {RANGE_SOURCE.get(k, 'total mass kept: the trunk absorbs the legs')}" for k in changes}
     write_variant(a.robot, changes, a.write, source=src, name=a.name,
-                  header=header(a.robot, what, argv, "scripts/paper_experiment_scan.py", "issue 17"))
+                  header=header(relative_path(a.robot), what, argv, "scripts/paper_experiment_scan.py", "issue 17"))
     print(f"wrote {a.write} and its URDF" + (f"; targets not met: {row['missed']}" if row["missed"] else ""))
     return 0
 

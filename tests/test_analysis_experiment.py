@@ -96,3 +96,4 @@ def test_write_robot_writes_the_set_robot_with_its_sources_and_refuses_an_unveri
     text = out.read_text()
     assert "python scripts/paper_experiment_scan.py --set foot.length=0.16 --only none --write" in text
     assert "x.md" not in text and (tmp_path / "paper.urdf").exists()
+    assert "the robot of problems/hydroid/hydroid.toml" in " ".join(text.replace("#", " ").split())

@@ -312,12 +312,9 @@ def impulse_share(I_z: float, mg: float, T: float) -> float:
 
 
 def _rel(path) -> str:
-    from gaitopt.provenance import repo_root
+    from gaitopt.provenance import relative_path
 
-    try:
-        return str(Path(path).resolve().relative_to(repo_root()))
-    except ValueError:
-        return str(path)
+    return relative_path(path)
 
 
 __all__ = ["ResultFile", "TrajectoryData", "ImpactData", "ModelInfo", "SCHEMA_VERSION", "impulse_share", "MAX_ABS"]

@@ -7,7 +7,9 @@ Each ``--robot LABEL=DIR`` names a directory holding ``gait_A_1.00.json`` and ``
 (``gaitopt solve`` result files; gait B may be missing); ``LABEL=DIR@spline`` reads the results of the
 paper's splines there (``gait_A_1.00_spline.json``, ``gaitopt solve --method spline``). Default: the
 calibrated robot by the splines and by dt (``calibrated spline=results@spline``, ``calibrated
-dt=results``), and ``anthropometric=results/hydroid-anthropometric``. The table is printed and, with ``--out``, written
+dt=results``), ``anthropometric=results/hydroid-anthropometric``, and the robot re-identified against the
+paper's experiment by both (``hydroid-paper spline=results/hydroid-paper@spline``, ``hydroid-paper
+dt=results/hydroid-paper``). The table is printed and, with ``--out``, written
 (atomically). Exit 2 on a missing directory or gait A file, or a result that is not verified.
 """
 
@@ -24,7 +26,8 @@ from gaitopt.provenance import provenance, repo_root
 from gaitopt.result import ResultFile
 from gaitopt.solve.cli import default_out
 
-DEFAULT = ["calibrated spline=results@spline", "calibrated dt=results", "anthropometric=results/hydroid-anthropometric"]
+DEFAULT = ["calibrated spline=results@spline", "calibrated dt=results", "anthropometric=results/hydroid-anthropometric",
+           "hydroid-paper spline=results/hydroid-paper@spline", "hydroid-paper dt=results/hydroid-paper"]
 
 
 def _load(path: Path) -> ResultFile | None:

@@ -97,3 +97,15 @@ def test_write_robot_writes_the_set_robot_with_its_sources_and_refuses_an_unveri
     assert "python scripts/paper_experiment_scan.py --set foot.length=0.16 --only none --write" in text
     assert "x.md" not in text and (tmp_path / "paper.urdf").exists()
     assert "the robot of problems/hydroid/hydroid.toml" in " ".join(text.replace("#", " ").split())
+
+
+def test_the_committed_paper_robot_meets_every_goal_1_target_but_the_flat_subphase():
+    """results/hydroid-paper/ (README "The paper's experiment as the target"): of goal 1's targets only
+    B's T_f is missed (and issue 7's twist, which goal 1 does not list)."""
+    robot = repo_root() / "problems" / "hydroid-paper" / "hydroid-paper.toml"
+    biped = load_biped(robot)
+    a = ResultFile.load(RESULTS / "hydroid-paper" / "gait_A_1.00_spline.json", biped=biped)
+    b = ResultFile.load(RESULTS / "hydroid-paper" / "gait_B_1.00_spline.json", biped=biped)
+    assert a.model.params.endswith("hydroid-paper.toml") and a.status is Status.OPTIMAL is b.status
+    checks = Experiment(a, b, "A", 1.0, biped.hip_spacing).checks()
+    assert {k for k, v in checks.items() if not v} == {"A.twist", "B.T_f"}

@@ -1,9 +1,10 @@
 """CI reproduction of Fig. 9 (Section V-C) from the committed sweeps of the calibrated robot, by dt and by
-the paper's splines (compare like with like: the paper's numbers are optima of its splines).
+the paper's splines (compare like with like: the paper's numbers are optima of its splines), and of
+hydroid-paper by the splines.
 
-``results/sweep`` (dt) and ``results/sweep-spline`` are written by the README's sweep commands (gaits A,
-B and impactless B, 0.2-2.4 m/s, each gait seeded at 1 m/s from the committed results, every point
-revisited from its neighbours; about 46 minutes on 2 cores for dt, README "Speed sweeps"). Here every
+``results/sweep`` (dt), ``results/sweep-spline`` and ``results/hydroid-paper/sweep-spline`` are written
+by the README's sweep commands (gaits A, B and impactless B, 0.2-2.4 m/s, each gait seeded at 1 m/s from
+the committed results; about 46 minutes on 2 cores for dt, README "Speed sweeps"). Here every
 verified point of each is re-solved at this commit on its own mesh (or spline grid), warm from its own
 optimum (:func:`gaitopt.sweep.regression.resolve`, the regression guard's re-solve): it must again be a
 verified optimum, within the guard's TOLERANCE of its recorded cost. The paper's claims are then
@@ -27,8 +28,11 @@ from gaitopt.sweep.store import read_csv
 #: (pyproject's addopts), run by .ci/run as its second step (``python -m pytest -q -m slow``)
 pytestmark = pytest.mark.slow
 
-#: the committed sweeps of the calibrated robot, by transcription (README "Speed sweeps")
-SWEEPS = {"dt": repo_root() / "results" / "sweep", "spline": repo_root() / "results" / "sweep-spline"}
+#: the committed sweeps of the calibrated robot, by transcription (README "Speed sweeps"), and the splines'
+#: sweep of hydroid-paper, the robot re-identified against the paper's experiment (README "The paper's
+#: experiment as the target")
+SWEEPS = {"dt": repo_root() / "results" / "sweep", "spline": repo_root() / "results" / "sweep-spline",
+          "hydroid-paper spline": repo_root() / "results" / "hydroid-paper" / "sweep-spline"}
 if not all((d / "sweep.csv").is_file() for d in SWEEPS.values()):
     pytest.skip("needs the committed sweeps results/sweep and results/sweep-spline (README, Speed sweeps)",
                 allow_module_level=True)
@@ -86,7 +90,8 @@ def test_the_re_solved_verdicts_are_the_committed_ones(name):
 # the claims of Section V-C (gaitopt report's keys) that hold in each committed sweep, and those that do
 # not, with the committed sweep's numbers (README "Speed sweeps")
 HOLDS = {"dt": ("crossing", "max_speed", "step_length", "toe_angle"),
-         "spline": ("crossing", "max_speed", "step_length", "toe_angle")}
+         "spline": ("crossing", "max_speed", "step_length", "toe_angle"),
+         "hydroid-paper spline": ("max_speed", "step_length")}
 DOES_NOT_HOLD = {
     "dt": {
         "impactless": "impactless B costs 1.54-1.64x B at every common speed 0.2-1.8 m/s (+64.4 % at 1.2 m/s): "
@@ -96,6 +101,12 @@ DOES_NOT_HOLD = {
     "spline": {
         "impactless": "impactless B costs 1.28-1.74x B at every common speed 0.2-1.8 m/s (+73.9 % at 0.6 m/s)",
         "duration": "B's step duration spreads 33.4 % over 1.0-2.4 m/s (0.263 to 0.370 s)",
+    },
+    "hydroid-paper spline": {
+        "crossing": "B is cheaper than A at every common speed, 0.2 m/s included (4856.7 against 5006.4)",
+        "impactless": "impactless B costs 1.24-1.42x B at every common speed 0.2-1.6 m/s (+42.3 % at 1.6 m/s)",
+        "toe_angle": "the toe angle grows with speed with a correlation of 0.798 (5 deg at 0.2 to 35.2 at 1.85 m/s)",
+        "duration": "B's step duration spreads 37.6 % above 0.8 m/s (0.325 to 0.474 s)",
     },
 }
 

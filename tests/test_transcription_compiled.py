@@ -8,7 +8,7 @@ import pytest
 import gaitopt.transcription.compiled as compiled
 from gaitopt.errors import SolveError
 from gaitopt.problem import gait_a
-from gaitopt.transcription.nlp import _node_function
+from gaitopt.transcription.nlp import node_function
 
 
 def _small():
@@ -50,8 +50,8 @@ def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monk
     with the torque-rate term (its outputs y and multipliers rho)."""
     monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
     prob = gait_a(1.0, torque_rate=rate)
-    _, (Jf, Hf), *_, rates = _node_function(prob, "flat")
-    _, (Jc, Hc), *_, rates_c = _node_function(prob, "flat", compile=True)
+    _, (Jf, Hf), *_, rates = node_function(prob, "flat")
+    _, (Jc, Hc), *_, rates_c = node_function(prob, "flat", compile=True)
     assert (rates is None) == (rate is None)
     rng = np.random.default_rng(11)
     z = 0.3 * rng.normal(size=Hf.size1_in(0))

@@ -131,7 +131,7 @@ class Transcribed:
             initial_slacks(self.problem, self.layout, names, np.array(rows_fn(x0, self.p)).ravel())
 
 
-def _node_function(problem, phase_name: str, compile: bool = False):
+def node_function(problem, phase_name: str, compile: bool = False):
     """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term, y of the rate
     terms), its Jacobian and Hessian Functions (compiled to C if ``compile``, see
     :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point, and
@@ -205,7 +205,7 @@ def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures)
     """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views), its
     integral rows and its rate-sum rows (:mod:`gaitopt.transcription.rates`); the per-point derivative
     pieces if its points are a layout block."""
-    F, (Jf, Hf), blocks, lb, ub, rates = _node_function(problem, ps.name, compile)
+    F, (Jf, Hf), blocks, lb, ub, rates = node_function(problem, ps.name, compile)
     n = len(ps.s)
     sigma = problem.step_fraction(ip, ps.s)
     G, L, Y = F.map(n, "serial")(ca.vertcat(ps.Q, ps.V, ps.A), ca.DM(ps.s).T, ca.DM(sigma).T)

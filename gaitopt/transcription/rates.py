@@ -14,7 +14,7 @@ assembled from per-point pieces, as the path rows' are (:mod:`gaitopt.transcript
 
 with J_j = dy/dz at point j, J = diag(J_0..J_n-1) and Delta the difference of neighbouring points. The
 second sum is per point (it joins the per-point Hessian, as the extra multipliers ``rho`` of
-:func:`gaitopt.transcription.nlp._node_function`); the first is block tridiagonal (Gauss-Newton's
+:func:`gaitopt.transcription.nlp.node_function`); the first is block tridiagonal (Gauss-Newton's
 term, exact here since R is a sum of squares of differences).
 """
 

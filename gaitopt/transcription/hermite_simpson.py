@@ -44,6 +44,7 @@ import numpy as np
 
 from gaitopt.errors import InputError
 from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, simpson
+from gaitopt.transcription.blocks import A_SCALE, DURATION_SCALE, Q_SCALE, V_SCALE
 from gaitopt.transcription.mesh import MAX_GRADE, Mesh  # noqa: F401 (MAX_GRADE re-exported)
 from gaitopt.transcription.methods import MethodSpec
 
@@ -108,9 +109,9 @@ class HermiteSimpson:
             lo = np.tile(lo[:, None], 2 * N + 1)
             if ph.toe_free and ph is not problem.phases[0]:
                 lo[0, 0] = -np.inf  # heel-off: q0 = 0 by the junction (see heel_off_rows)
-            scale = np.concatenate([np.ones(nq), np.ones(nq), np.full(nq, 10.0)])
+            scale = np.concatenate([np.full(nq, Q_SCALE), np.full(nq, V_SCALE), np.full(nq, A_SCALE)])
             layout.add(f"{ph.name}.z", (3 * nq, 2 * N + 1), lo, hi, 0.0, scale)
-            layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
+            layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, DURATION_SCALE)
 
     # --- symbolic views -----------------------------------------------------------------------------
     @staticmethod

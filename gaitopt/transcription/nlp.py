@@ -25,7 +25,7 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
-from gaitopt.transcription.blocks import IMPULSE, V_PLUS, integral_block
+from gaitopt.transcription.blocks import IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, integral_block
 from gaitopt.transcription.compiled import compile_functions
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
@@ -196,8 +196,8 @@ def _declare_common(problem, layout, elastic: bool) -> list[str]:
         layout.add(integral_block(ph.name), (ncost, 1), 0.0 if ncost else -np.inf, np.inf, 0.0, 1e4)
         if nrate:
             layout.add(rate_block(ph.name), (nrate, 1), 0.0, np.inf, 0.0, ROW_SCALE)
-    layout.add(V_PLUS, (problem.biped.dims.nv_float, 1), -20.0, 20.0, 0.0, 1.0)
-    layout.add(IMPULSE, (6, 1), -mg, mg, 0.0, 10.0)
+    layout.add(V_PLUS, (problem.biped.dims.nv_float, 1), -V_PLUS_BOUND, V_PLUS_BOUND, 0.0, V_PLUS_SCALE)
+    layout.add(IMPULSE, (6, 1), -mg, mg, 0.0, IMPULSE_SCALE)
     return declare_elastic(problem, layout) if elastic else []
 
 

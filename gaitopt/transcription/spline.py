@@ -50,6 +50,7 @@ import numpy as np
 
 from gaitopt.errors import InputError
 from gaitopt.transcription.base import Boundary, PhaseSamples, Trajectory, simpson
+from gaitopt.transcription.blocks import A_SCALE, DURATION_SCALE, Q_SCALE, V_SCALE
 from gaitopt.transcription.methods import MethodSpec
 from gaitopt.transcription.toe_path import ToePath
 
@@ -186,9 +187,9 @@ class PaperSpline:
         else:
             layout.add("spline.q_f", (nq, 1), flat_lo, flat_hi, 0.0, 1.0)
             layout.add("spline.v_f", (nq, 1), -flat_v, flat_v, 0.0, 1.0)
-        scale = np.concatenate([np.ones(nq), np.ones(nq), np.full(nq, 10.0)])
+        scale = np.concatenate([np.full(nq, Q_SCALE), np.full(nq, V_SCALE), np.full(nq, A_SCALE)])
         for ph in problem.phases:
-            layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, 0.1)
+            layout.add(f"{ph.name}.T", (1, 1), ph.duration_bounds[0], ph.duration_bounds[1], 0.4, DURATION_SCALE)
             amax = np.full(nq, 2000.0)
             plo, phi, pv = (lo, hi, vmax) if ph.toe_free else (flat_lo, flat_hi, flat_v)
             if not ph.toe_free:

@@ -36,13 +36,12 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.problem.terms import EventContext, bounds_vector
-from gaitopt.transcription.blocks import IMPULSE, V_PLUS
+from gaitopt.transcription.blocks import (
+    A_SCALE, DURATION_SCALE, IMPULSE, IMPULSE_SCALE, Q_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, V_SCALE,
+)
 from gaitopt.transcription.hermite_simpson import A_MAX
 from gaitopt.transcription.nlp import J_REF, node_function
 
-#: the state's scales (rad, rad/s, rad/s^2, s), as dt's layout; the controls' (rad/s^2; m/s, N.s)
-Q_SCALE, V_SCALE, A_SCALE, T_SCALE = 1.0, 1.0, 10.0, 0.1
-VPLUS_SCALE, IMPULSE_SCALE = 1.0, 10.0
 #: Fatrop's settings: the LU factorisation's pivot tolerance of its equality-constraint elimination
 #: raised from its default; with the default, the impact's and the periodicity's rows together stalled
 #: its first iterations (on N = 4, from the middle of the bounds)
@@ -177,8 +176,8 @@ def build(problem, N: int, start: dict | None = None) -> StagewiseNLP:
 
     xsc = np.r_[np.full(n, Q_SCALE), np.full(n, V_SCALE), np.full(n, A_SCALE)]
     if start is None:
-        xsc = np.r_[xsc, T_SCALE, np.full(n, Q_SCALE), np.full(n, V_SCALE)]
-    usc, usc_last = np.full(n, A_SCALE), np.r_[np.full(nvp, VPLUS_SCALE), np.full(6, IMPULSE_SCALE)]
+        xsc = np.r_[xsc, DURATION_SCALE, np.full(n, Q_SCALE), np.full(n, V_SCALE)]
+    usc, usc_last = np.full(n, A_SCALE), np.r_[np.full(nvp, V_PLUS_SCALE), np.full(6, IMPULSE_SCALE)]
     xlo = np.r_[lim.lower[1:], -lim.velocity[1:], np.full(n, -A_MAX), ph.duration_bounds[0], lim.lower[1:],
                 -lim.velocity[1:]]
     xhi = np.r_[lim.upper[1:], lim.velocity[1:], np.full(n, A_MAX), ph.duration_bounds[1], lim.upper[1:],
@@ -186,7 +185,7 @@ def build(problem, N: int, start: dict | None = None) -> StagewiseNLP:
     if start is not None:
         xlo, xhi = xlo[:3 * n], xhi[:3 * n]
     mg = biped.mass * biped.gravity
-    ulo_last = np.r_[np.full(nvp, -20.0), np.full(6, -mg)]
+    ulo_last = np.r_[np.full(nvp, -V_PLUS_BOUND), np.full(6, -mg)]  # as dt's (nlp._declare_common)
 
     def full(part):
         return ca.vertcat(0, part)

@@ -33,20 +33,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def _start(problem, method, guess_path):
-    from gaitopt.result.file import ResultFile
-    from gaitopt.transcription.blocks import carry_over
-    from gaitopt.transcription.layout import Layout
-
-    ws = ResultFile.load(guess_path).warm_start(problem.dyn)
-    lay = Layout()
-    method.declare(problem, lay)
-    method.guess_from(problem, lay, ws.trajectory, ws.values)
-    values = lay.unpack(lay.initial())
-    values.update(carry_over(ws.values))
-    return ws, values
-
-
 def _verified(problem, method, values) -> tuple[bool, float]:
     from gaitopt.transcription.blocks import IMPULSE, V_PLUS
     from gaitopt.verify import verify
@@ -55,17 +41,10 @@ def _verified(problem, method, values) -> tuple[bool, float]:
     return bool(rep.passed), float(rep.max_violation)
 
 
-def run_dt(problem, method, ws, max_iter):
-    from gaitopt.transcription.blocks import carry_over
+def run_dt(tp):
+    """dt's NLP ``tp`` by Ipopt from its initial guess."""
     from gaitopt.transcription.ipopt import solve
-    from gaitopt.transcription.nlp import transcribe
 
-    tp = transcribe(problem, method, {"ipopt.max_iter": max_iter}, elastic=False)
-    method.guess_from(problem, tp.layout, ws.trajectory, ws.values)
-    for k, v in carry_over(ws.values).items():
-        if k in tp.layout:
-            tp.layout.set_initial(k, v)
-    tp.initialise_integrals()
     r = solve(tp)
     return dict(status=r.status, success=r.success, iterations=r.iterations, wall=r.wall_time,
                 solver_own=r.timing["ipopt"], cost=r.cost), r.values
@@ -76,20 +55,20 @@ FATROP_WARM = {"fatrop.mu_init": 1e-4, "fatrop.bound_push": 1e-6}
 
 
 def run_stagewise(sw, name, x0, max_iter, options=None):
+    """The stage-wise NLP ``sw`` by ``name`` ("ipopt" or "fatrop") from the scaled ``x0``."""
+    from gaitopt.transcription.ipopt import ipopt_timing
+    from gaitopt.transcription.nlp import J_REF
+
     key = "fatrop.max_iter" if name == "fatrop" else "ipopt.max_iter"
     S = sw.solver(name, {key: max_iter, **(options or {})})
     t0 = time.perf_counter()
     sol = S(x0=np.clip(x0, sw.lbx, sw.ubx), p=[sw.problem.speed, 1.0], lbx=sw.lbx, ubx=sw.ubx, lbg=sw.lbg, ubg=sw.ubg)
     wall = time.perf_counter() - t0
     st = S.stats()
-    if name == "fatrop":
-        own = float(st["fatrop"]["compute_sd_time"])
-    else:
-        own = float(st["t_wall_total"]) - sum(float(st.get(f"t_wall_nlp_{c}", 0.0))
-                                              for c in ("f", "g", "grad_f", "jac_g", "hess_l"))
+    own = float(st["fatrop"]["compute_sd_time"]) if name == "fatrop" else ipopt_timing(st)["ipopt"]
     x = np.array(sol["x"]).ravel()
     return dict(status=str(st["return_status"]), success=bool(st["success"]), iterations=int(st["iter_count"]),
-                wall=wall, solver_own=own, cost=float(sol["f"]) * 1000.0), sw.dt_values(x)
+                wall=wall, solver_own=own, cost=float(sol["f"]) * J_REF), sw.dt_values(x)
 
 
 def main(argv=None) -> int:
@@ -98,11 +77,11 @@ def main(argv=None) -> int:
     from gaitopt.provenance import provenance
     from gaitopt.problem.gait import problem_of
     from gaitopt.problem.spec import GaitSpec
+    from gaitopt.result.file import ResultFile
     from gaitopt.transcription import stagewise
     from gaitopt.transcription.hermite_simpson import HermiteSimpson
-    from gaitopt.transcription.nlp import J_REF
+    from gaitopt.transcription.nlp import transcribe
 
-    assert J_REF == 1000.0  # the stage-wise cost is J / J_REF, as dt's
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--nodes", type=int, default=10, help="uniform intervals (default 10)")
     ap.add_argument("--speed", type=float, default=1.0, help="m/s (default 1.0)")
@@ -118,40 +97,17 @@ def main(argv=None) -> int:
         if a.json:
             check_writable(a.json)
         problem = problem_of(GaitSpec("A", a.speed))
-        method = HermiteSimpson(a.nodes)
-        ws, values = _start(problem, method, a.guess)
+        ws = ResultFile.load(a.guess).warm_start(problem.dyn)
     except InputError as e:
         print(f"fatrop_experiment: {e}", file=sys.stderr)
         return 2
-    sw = stagewise.build(problem, a.nodes)
-    x0 = sw.pack(values)
-    rows, optimum = [], {}
+    method = HermiteSimpson(a.nodes)
+    tp = transcribe(problem, method, {"ipopt.max_iter": a.max_iter}, elastic=False)
+    tp.start_from(ws.trajectory, ws.values)
+    values = tp.layout.unpack(tp.layout.initial())  # the start, on dt's layout
+    rows = []
 
-    def dt():
-        row, vals = run_dt(problem, method, ws, a.max_iter)
-        optimum.update(vals)
-        return row, vals
-
-    built = {}
-
-    def fixed():  # the diagnostic without carried states: dt's optimal duration and first state held fixed
-        if "sw" not in built:
-            ph, nq = problem.phases[0].name, problem.biped.dims.nq
-            z, T = optimum[f"{ph}.z"], float(np.ravel(optimum[f"{ph}.T"])[0])
-            built["sw"] = stagewise.build(problem, a.nodes, {"T": T, "q": z[:nq, 0], "v": z[nq:2 * nq, 0]})
-        return built["sw"]
-
-    for label, fn in (("dt, Ipopt", dt),
-                      ("stage-wise, Ipopt", lambda: run_stagewise(sw, "ipopt", x0, a.max_iter)),
-                      ("stage-wise, Fatrop", lambda: run_stagewise(sw, "fatrop", x0, a.max_iter)),
-                      ("Fatrop from dt's opt.", lambda: run_stagewise(sw, "fatrop", sw.pack(optimum), a.max_iter,
-                                                                       FATROP_WARM)),
-                      ("fixed start, Ipopt", lambda: run_stagewise(fixed(), "ipopt", fixed().pack(values), a.max_iter)),
-                      ("fixed start, Fatrop", lambda: run_stagewise(fixed(), "fatrop", fixed().pack(values),
-                                                                     a.max_iter)),
-                      ("fixed, Fatrop from opt.", lambda: run_stagewise(fixed(), "fatrop", fixed().pack(optimum),
-                                                                         a.max_iter, FATROP_WARM))):
-        row, vals = fn()
+    def record(label, row, vals):
         row["verified"], row["max_violation"] = _verified(problem, method, vals)
         row.update(solve=label, nodes=a.nodes, speed=a.speed)
         rows.append(row)
@@ -160,6 +116,22 @@ def main(argv=None) -> int:
               f"{per * row['wall']:6.0f} ms/it (solver {per * row['solver_own']:5.0f})  "
               f"J {row['cost']:9.1f}  {'verified' if row['verified'] else 'not verified'} "
               f"({row['max_violation']:.1e})", flush=True)
+
+    row, optimum = run_dt(tp)
+    record("dt, Ipopt", row, optimum)
+    sw = stagewise.build(problem, a.nodes)
+    # the diagnostic without carried states: dt's optimal duration and first state held fixed
+    ph, nq = problem.phases[0].name, problem.biped.dims.nq
+    z, T = optimum[f"{ph}.z"], float(np.ravel(optimum[f"{ph}.T"])[0])
+    fixed = stagewise.build(problem, a.nodes, {"T": T, "q": z[:nq, 0], "v": z[nq:2 * nq, 0]})
+    for label, nlp, name, start, options in (
+            ("stage-wise, Ipopt", sw, "ipopt", values, None),
+            ("stage-wise, Fatrop", sw, "fatrop", values, None),
+            ("Fatrop from dt's opt.", sw, "fatrop", optimum, FATROP_WARM),
+            ("fixed start, Ipopt", fixed, "ipopt", values, None),
+            ("fixed start, Fatrop", fixed, "fatrop", values, None),
+            ("fixed, Fatrop from opt.", fixed, "fatrop", optimum, FATROP_WARM)):
+        record(label, *run_stagewise(nlp, name, nlp.pack(start), a.max_iter, options))
     if a.json:
         atomic_write_json(a.json, {"rows": rows, "command": "python scripts/fatrop_experiment.py " + " ".join(
             argv if argv is not None else sys.argv[1:]), **provenance()})

@@ -10,7 +10,7 @@ from gaitopt.problem.gait import problem_of
 from gaitopt.problem.spec import GaitSpec
 from gaitopt.solve.steps import FirstGuess
 from gaitopt.transcription import stagewise
-from gaitopt.transcription.blocks import carry_over, integral_block
+from gaitopt.transcription.blocks import integral_block
 from gaitopt.transcription.hermite_simpson import HermiteSimpson
 from gaitopt.transcription.nlp import J_REF, transcribe
 
@@ -23,12 +23,9 @@ def case():
     method = HermiteSimpson(N)
     tp = transcribe(problem, method, elastic=False)
     guess = FirstGuess().guess(problem)
-    method.guess_from(problem, tp.layout, guess.trajectory, guess.values)
-    for k, v in carry_over(guess.values).items():
-        if k in tp.layout:
-            tp.layout.set_initial(k, v)
+    tp.start_from(guess.trajectory, guess.values)
     sw = stagewise.build(problem, N)
-    x = sw.pack(tp.layout.unpack(tp.layout.initial()) | carry_over(guess.values))
+    x = sw.pack(tp.layout.unpack(tp.layout.initial()))
     g = ca.Function("g", [sw.nlp["x"], sw.nlp["p"]], [sw.nlp["g"], sw.nlp["f"]])
     for rows, cols in sw.gaps():  # a forward sweep: each stage's next state from its own gap
         gx = np.array(g(x, [1.0, 1.0])[0]).ravel()

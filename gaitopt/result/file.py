@@ -27,6 +27,7 @@ import numpy as np
 
 from gaitopt.errors import InputError
 from gaitopt.problem.spec import GaitSpec
+from gaitopt.provenance import relative_path
 from gaitopt.result.schema import MAX_ABS, Reader, inside, one_line, read_json
 from gaitopt.solve.outcome import Status
 from gaitopt.transcription.methods import MethodSpec
@@ -158,7 +159,8 @@ class ResultFile:
                   "total_wall_time_s": sum(s["wall_time_s"] + s["build_time_s"] for s in stages)}
         return cls(
             spec=prob.spec, method=outcome.method, status=Status(outcome.status), cost=float(rep.cost),
-            model=ModelInfo(_rel(biped.urdf_path), _rel(biped.source), tuple(biped.joint_names), float(biped.mass)),
+            model=ModelInfo(relative_path(biped.urdf_path), relative_path(biped.source), tuple(biped.joint_names),
+                            float(biped.mass)),
             trajectory=TrajectoryData(np.asarray(rep.t), tuple(rep.phase), rep.q, rep.v, rep.a, rep.tau, rep.wrench,
                                       rep.zmp),
             impact=ImpactData(*(np.asarray(rep.impact[k], dtype=float) for k in ("impulse", "v_minus", "v_plus"))),
@@ -309,12 +311,6 @@ class ResultFile:
 def impulse_share(I_z: float, mg: float, T: float) -> float:
     """The landing's vertical impulse as a share of the weight's momentum over the step, I_z / (m g T)."""
     return float(I_z) / (float(mg) * float(T)) if mg > 0 and T > 0 else math.nan
-
-
-def _rel(path) -> str:
-    from gaitopt.provenance import relative_path
-
-    return relative_path(path)
 
 
 __all__ = ["ResultFile", "TrajectoryData", "ImpactData", "ModelInfo", "SCHEMA_VERSION", "impulse_share", "MAX_ABS"]

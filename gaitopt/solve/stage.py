@@ -13,7 +13,6 @@ from typing import TYPE_CHECKING, Callable
 
 from gaitopt import interrupt
 from gaitopt.solve.outcome import Outcome, Stage, StartKind
-from gaitopt.transcription.blocks import carry_over
 from gaitopt.transcription.ipopt import solve
 from gaitopt.transcription.nlp import transcribe
 
@@ -117,11 +116,7 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
         tp, reused = ctx.cache.get(problem, method, opts, ctx.compile, elastic)
     else:
         tp, reused = transcribe(problem, method, opts, compile=ctx.compile, elastic=elastic), False
-    method.guess_from(problem, tp.layout, guess.trajectory, guess.values)
-    for name, value in carry_over(guess.values).items():
-        if name in tp.layout:
-            tp.layout.set_initial(name, value)
-    tp.initialise_integrals()
+    tp.start_from(guess.trajectory, guess.values)
     label = problem.label
     live = None if ctx.live is None else (lambda it, f, viol: ctx.live(f"{label} {method.name}", it, f, viol))
     stages = list(getattr(guess, "stages", []))

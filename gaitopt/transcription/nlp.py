@@ -25,7 +25,9 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
-from gaitopt.transcription.blocks import IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, integral_block
+from gaitopt.transcription.blocks import (
+    IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, carry_over, integral_block,
+)
 from gaitopt.transcription.compiled import compile_functions
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
@@ -117,6 +119,16 @@ class Transcribed:
             if name == term and (phase is None or ph == phase):
                 out.append(r)
         return out
+
+    def start_from(self, trajectory, values: dict) -> None:
+        """Set the initial guess: the method's samples of ``trajectory``, the impact's unknowns and cost
+        integrals ``values`` carries (:func:`~gaitopt.transcription.blocks.carry_over`), then the
+        integrals and slacks that make the guess's rows hold (:meth:`initialise_integrals`)."""
+        self.method.guess_from(self.problem, self.layout, trajectory, values)
+        for name, value in carry_over(values).items():
+            if name in self.layout:
+                self.layout.set_initial(name, value)
+        self.initialise_integrals()
 
     def initialise_integrals(self) -> None:
         """Set the integral variables of the initial guess to the quadratures of its trajectory, so that

@@ -6,6 +6,7 @@
     python scripts/schedule_experiments.py cold-scaling [--workers 2]
     python scripts/schedule_experiments.py toe-routes [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py impactless-start [--speed 1.0] [--workers 2]
+    python scripts/schedule_experiments.py fine-options [--speeds 0.4,0.8] [--workers 2]
 
 ``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
 Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
@@ -26,7 +27,10 @@ warm start's mu_init (1e-4) and with 1e-2; each row also the legs' least ankle g
 (gaitopt.analysis.legs). ``impactless-start``: impactless gait B from the first guess by the default
 pipeline (its gait B solved without the toe branches' local refinements: that B only warm-starts the
 impactless stage) and by the default before 2026-12-24 (gait B refined locally first); the two pipelines
-one after the other, each with two worker processes.
+one after the other, each with two worker processes. ``fine-options``: gait A's fine stage (N = 20) from
+the cold N = 10 optimum of each start (the default cold stage), on the problems of ``warm-options``, with
+the warm start's settings (``WARM_START_OPTIONS``) and the variants of :data:`FINE_VARIANTS`
+(``--speeds``: the calibrated robot at these speeds instead).
 Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
@@ -79,6 +83,33 @@ def warm_case(job) -> dict:
             t0 = time.perf_counter()
             fine = solve_gait(problem, Solve(MethodSpec("dt", 20), ipopt=fine_opts + CAP), guess=coarse)
             rows.append(_row(f"{cold_name} > fine {fine_name}", fine, t0))
+    return {"case": f"A {robot} {speed} m/s, mu_init {mu:g}", "rows": rows}
+
+
+#: the fine stage's settings compared by ``fine-options``, each over WARM_START_OPTIONS (a variant's own wins)
+FINE_VARIANTS = {"warm (mu_init 1e-4)": (), "mu_init 1e-5": (("ipopt.mu_init", 1e-5),),
+                 "no scaling": (("ipopt.nlp_scaling_method", "none"),)}
+
+
+def fine_options_case(job) -> dict:
+    """The default cold dt stage at N = 10, then N = 20 from it under each of FINE_VARIANTS (600 at most)."""
+    from gaitopt.problem import gait_a
+    from gaitopt.robot.model import load_biped
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.solve.steps import Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    robot, speed, mu = job
+    problem = gait_a(speed, biped=load_biped(ROBOTS[robot]))
+    t0 = time.perf_counter()
+    coarse = solve_gait(problem, Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),)))
+    rows = [_row("cold", coarse, t0)]
+    if coarse.final.result.success:
+        for name, opts in FINE_VARIANTS.items():
+            t0 = time.perf_counter()
+            fine = solve_gait(problem, Solve(MethodSpec("dt", 20), ipopt=opts + CAP), guess=coarse)
+            rows.append(_row(f"fine {name}", fine, t0))
     return {"case": f"A {robot} {speed} m/s, mu_init {mu:g}", "rows": rows}
 
 
@@ -278,9 +309,10 @@ def cold_scaling_case(job) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps", "cold-scaling",
-                                                   "toe-routes", "impactless-start"))
+                                                   "toe-routes", "impactless-start", "fine-options"))
     ap.add_argument("--speed", type=float, default=1.0, help="toe-finish, newton-steps: the speed, m/s")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--speeds", type=str, default=None, help="fine-options: the calibrated robot at these speeds, m/s")
     a = ap.parse_args(argv)
     if a.workers < 1:
         print("schedule_experiments: error: --workers must be >= 1", file=sys.stderr)
@@ -289,6 +321,15 @@ def main(argv=None) -> int:
                                         ("anthropometric", 1.0)) for mu in (1e-2, 1e-1)]
     if a.experiment == "warm-options":
         fn, jobs = warm_case, problems
+    elif a.experiment == "fine-options":
+        try:
+            speeds = [float(v) for v in a.speeds.split(",")] if a.speeds else None
+        except ValueError:
+            print(f"schedule_experiments: error: --speeds must be numbers separated by commas, got {a.speeds!r}",
+                  file=sys.stderr)
+            return 2
+        fn = fine_options_case
+        jobs = [("calibrated", v, mu) for v in speeds for mu in (1e-2, 1e-1)] if speeds else problems
     elif a.experiment == "cold-scaling":
         fn, jobs = cold_scaling_case, problems
     elif a.experiment == "impactless-start":

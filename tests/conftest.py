@@ -21,6 +21,9 @@ from gaitopt.robot.model import ROBOT_ENV
 #: the robot of the machinery tests
 ANTHROPOMETRIC = problems_dir() / "hydroid-anthropometric" / "hydroid-anthropometric.toml"
 os.environ.setdefault(ROBOT_ENV, str(ANTHROPOMETRIC))
+#: the commands' default compile mode (AUTO) would start gcc in the background into the user's cache: the
+#: suite runs them interpreted unless a test asks (tests/test_transcription_compiled.py tests AUTO itself)
+os.environ.setdefault("GAITOPT_COMPILE", "0")
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,7 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes, toe_branches,
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, FINE_STAGE_OPTIONS, TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes, toe_branches,
                                     default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
 from gaitopt.solve.steps import FirstUsable, FromGait, MultiStart, RefineOnFailure, Retime, Solve, converged
@@ -32,7 +32,7 @@ def test_gait_a_is_two_branches_from_cold_starts_on_a_nested_coarse_mesh(problem
     for branch, mu in zip(p.step.branches, COLD_MU_INITS):
         cold, fine = branch.steps
         assert cold == Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
-        assert fine == Solve(MethodSpec("dt", 20), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),))
+        assert fine == Solve(MethodSpec("dt", 20), ipopt=FINE_STAGE_OPTIONS + (("ipopt.max_iter", FINE_MAX_ITER),))
     one = default_pipeline(a, Schedule(nodes=10, starts=1, refine=0))
     assert one == Solve(MethodSpec("dt", 10), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", COLD_MU_INITS[0]),))
     assert default_pipeline(a, Schedule(method="spline", nodes=10)) == Solve(MethodSpec("spline", 10),

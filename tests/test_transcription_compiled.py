@@ -1,5 +1,9 @@
-"""Compiled per-point Functions: equal to the interpreted ones, cached, and a clear error without a
+"""Compiled per-point Functions: equal to the interpreted ones to the last bit, cached, built in the
+background in AUTO mode (and an NLPCache then rebuilding its NLP with them), and a clear error without a
 compiler."""
+
+import shutil
+import time
 
 import casadi as ca
 import numpy as np
@@ -9,6 +13,16 @@ import gaitopt.transcription.compiled as compiled
 from gaitopt.errors import SolveError
 from gaitopt.problem import gait_a
 from gaitopt.transcription.nlp import node_function
+
+#: a background build (gcc -O1 on the small Function, niced) should be done well within this (s)
+BUILD_WAIT_S = 120.0
+
+
+def _wait_for(path, timeout=BUILD_WAIT_S):
+    t0 = time.monotonic()
+    while not path.exists() and time.monotonic() - t0 < timeout:
+        time.sleep(0.2)
+    return path.exists()
 
 
 def _small():
@@ -59,5 +73,75 @@ def test_gait_a_node_derivatives_compiled_equal_interpreted(compiled_cache, monk
     args = (z, 0.4, 0.4)
     extra, extra_c = ([*rates[0](*args)], [*rates_c[0](*args)]) if rates else ([], [])
     for a, b in zip([*Jf(*args), Hf(*args, lam, nu, rho), *extra], [*Jc(*args), Hc(*args, lam, nu, rho), *extra_c]):
-        a, b = np.array(a), np.array(b)
-        assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(a)))
+        # to the last bit (-ffp-contract=off): compiled or not changes the speed, never Ipopt's iterates
+        assert np.array_equal(np.array(a), np.array(b))
+
+
+def test_auto_builds_in_the_background_once_then_uses_the_library(tmp_path, monkeypatch):
+    f = _small()
+    fns, pending = compiled.cached_or_background([f], cache=tmp_path)
+    assert fns == [f] and pending is not None and pending.parent == tmp_path  # interpreted now
+    started = []
+    monkeypatch.setattr(compiled, "_build", lambda *a: started.append(a))
+    again, pending2 = compiled.cached_or_background([f], cache=tmp_path)  # while it builds: no second build
+    assert again == [f] and pending2 == pending
+    assert _wait_for(pending), "the background build did not finish"
+    (fc,), none = compiled.cached_or_background([f], cache=tmp_path)
+    assert none is None and started == []
+    x, y = np.array([0.3, -1.2, 2.0]), 0.7
+    for a, b in zip(f(x, y), fc(x, y)):
+        assert np.array_equal(np.array(a), np.array(b))
+    assert _wait_for(tmp_path / "gone", timeout=1.0) is False  # (a pause for the shell's clean-up)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [pending.name]  # no source, claim or partial file
+
+
+def test_auto_after_a_failed_build_stays_interpreted(tmp_path, monkeypatch):
+    monkeypatch.setenv("CC", "false")  # a compiler that always fails
+    f = _small()
+    _, pending = compiled.cached_or_background([f], cache=tmp_path)
+    failed = pending.with_name(pending.name + ".failed")
+    assert _wait_for(failed)
+    fns, none = compiled.cached_or_background([f], cache=tmp_path)
+    assert fns == [f] and none is None and not pending.exists()
+    assert not any(p.name.endswith(".building") for p in tmp_path.iterdir())
+
+
+def test_resolve_mode(monkeypatch, tmp_path):
+    monkeypatch.setenv("GAITOPT_CACHE", str(tmp_path))
+    monkeypatch.setenv("GAITOPT_COMPILE", "1")
+    assert compiled.resolve_mode(compiled.AUTO) == compiled.AUTO
+    assert compiled.resolve_mode(True) is True and compiled.resolve_mode(False) is False
+    monkeypatch.setenv("GAITOPT_COMPILE", "0")
+    assert compiled.resolve_mode(compiled.AUTO) is False
+    monkeypatch.setenv("GAITOPT_COMPILE", "1")
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    assert compiled.resolve_mode(compiled.AUTO) is False
+
+
+def test_nlp_cache_rebuilds_once_the_library_appears(compiled_cache, tmp_path, monkeypatch):
+    """AUTO in an empty cache: the NLP is built interpreted and awaits its library; reused while it is
+    missing, built again (compiled) once it is there, and the two take Ipopt's same iterates to the last
+    bit. The library is the one the gait A test above compiled (the same per-point Functions)."""
+    from gaitopt.solve.reuse import NLPCache
+    from gaitopt.transcription.hermite_simpson import HermiteSimpson
+    from gaitopt.transcription.guess import swing_trajectory
+    from gaitopt.transcription.ipopt import solve
+
+    monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
+    node_function(gait_a(1.0), "flat", compile=True)  # the library, cached (built here if this test runs alone)
+    monkeypatch.setenv("GAITOPT_CACHE", str(tmp_path))
+    monkeypatch.setattr(compiled, "start_background_build", lambda *a: True)  # "building", never done
+    cache, prob, method, opts = NLPCache(), gait_a(1.0), HermiteSimpson(4), {"ipopt.max_iter": 3}
+    tp1, reused = cache.get(prob, method, opts, compiled.AUTO)
+    assert not reused and not tp1.compiled and len(tp1.awaiting) == 1
+    assert cache.get(prob, method, opts, compiled.AUTO) == (tp1, True)  # still missing: reused
+    lib = tp1.awaiting[0]
+    shutil.copy(compiled_cache / lib.name, lib)  # the library appears
+    tp2, reused = cache.get(prob, method, opts, compiled.AUTO)
+    assert not reused and tp2 is not tp1 and tp2.compiled and tp2.awaiting == ()
+    traj = swing_trajectory(prob)
+    xs = []
+    for tp in (tp1, tp2):
+        tp.start_from(traj, {})
+        xs.append(solve(tp).x)
+    assert np.array_equal(xs[0], xs[1])

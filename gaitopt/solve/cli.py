@@ -15,6 +15,7 @@ from pathlib import Path
 from gaitopt.problem.spec import MAX_SPEED as _MAX_SPEED
 from gaitopt.problem.spec import MIN_SPEED as _MIN_SPEED
 from gaitopt.solve.refine import MAX_REFINES as MAX_REFINE  # largest --refine
+from gaitopt.transcription.compiled import add_compile_arguments, compile_mode
 from gaitopt.transcription.mesh import MAX_INTERVALS
 
 #: largest --nodes (the mesh's limit, :data:`gaitopt.transcription.mesh.MAX_INTERVALS`): building the dt
@@ -95,8 +96,7 @@ def add_parser(subparsers) -> None:
                         "gait, or of gait A for gait B (retimed with the heel rising): dt from it, no splines and "
                         "no first guess")
     p.add_argument("--out", type=str, default=None, help="result file (default results/gait_<G>_<v>.json)")
-    p.add_argument("--compile", action="store_true",
-                   help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
+    add_compile_arguments(p)
     p.add_argument("--verbose", action="store_true", help="print Ipopt's iterations")
     p.add_argument("--quiet", action="store_true", help="print no progress, only the result's summary")
     p.set_defaults(handler=run)
@@ -193,15 +193,12 @@ def run(args: argparse.Namespace) -> int:
     spec, schedule = parse_spec(args), parse_schedule(args)
     # an explicit --out "" is bad input, not the default; the file is created (and removed) to prove it
     out = prove_writable(args.out if args.out is not None else default_out(spec.label, spec.speed, schedule.method))
-    if args.compile:
-        from gaitopt.transcription.compiled import check_cache_dir
-
-        check_cache_dir()
+    mode = compile_mode(args)
     problem = spec.problem(load_biped(args.robot if args.robot else default_params_path()))
     guess = load_guess(args.guess, problem) if args.guess is not None else None
     printer = ProgressPrinter(quiet=args.quiet)
     # the schedule's independent starts in parallel, one process each, on as many cores as there are
-    ctx = SolveContext(ipopt_options={"ipopt.print_level": 5} if args.verbose else {}, compile=args.compile,
+    ctx = SolveContext(ipopt_options={"ipopt.print_level": 5} if args.verbose else {}, compile=mode,
                        progress=printer.stage_done, live=None if args.verbose else printer.live,
                        workers=max(1, min(schedule.starts, os.cpu_count() or 1)))
     outcome = solve_gait(problem, schedule, guess=guess, context=ctx)

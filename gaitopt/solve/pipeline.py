@@ -136,6 +136,15 @@ def coarse_nodes(nodes: int) -> int:
 #: 5e-5 rad gait A's N = 20 stage took 114 and 2445 iterations (the landscape is that rugged); a
 #: branch stuck there is cut and the other one kept
 FINE_MAX_ITER = 600
+#: the fine stage's own Ipopt settings (over the warm start's, WARM_START_OPTIONS): its start, the coarse
+#: optimum on the nested mesh, is nearly optimal, so the barrier starts at 1e-5 instead of the warm
+#: start's 1e-4. Measured on gait A's fine stage from both cold starts' coarse optima, 18 problems
+#: (the calibrated robot at 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 2.0 m/s, the anthropometric at 1.0;
+#: ``scripts/schedule_experiments.py fine-options``): 1030 iterations in all and no failure, against
+#: 2582 and three 600-iteration caps (1.0 m/s from one start, 1.2 m/s from both: `gaitopt solve --gait
+#: A --speed 1.2` then found no optimum) with 1e-4; the same optima (to 0.01 %, with 1.2 m/s at J 2904.2
+#: where the capped stages stood at 2906.0)
+FINE_STAGE_OPTIONS = (("ipopt.mu_init", 1e-5),)
 
 
 #: a toe gait's coarse optimum is finished by at most this many local refinements (the intervals where
@@ -179,7 +188,8 @@ def coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = 
                                  for st in (graded, uniform)), accept=converged)
     steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
-        steps.append(Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
+        steps.append(Solve(schedule.dt(schedule.nodes),
+                           ipopt=FINE_STAGE_OPTIONS + ((("ipopt.max_iter", FINE_MAX_ITER),) if cap else ())))
     return Sequence(tuple(steps))
 
 
@@ -209,7 +219,8 @@ def _flat_foot_pipeline(schedule: Schedule):
     branches = []
     for mu in COLD_MU_INITS[:schedule.starts]:
         cold = Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
-        fine = Solve(schedule.dt(schedule.nodes), ipopt=(("ipopt.max_iter", FINE_MAX_ITER),) if schedule.starts > 1 else ())
+        fine = Solve(schedule.dt(schedule.nodes),
+                     ipopt=FINE_STAGE_OPTIONS + ((("ipopt.max_iter", FINE_MAX_ITER),) if schedule.starts > 1 else ()))
         branches.append(Sequence((cold, fine)) if coarse < schedule.nodes else cold)
     return branches[0] if len(branches) == 1 else MultiStart(tuple(branches))
 
@@ -294,6 +305,6 @@ def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: Solve
             ctx.close()
 
 
-__all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion", "as_is",
-           "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER", "TOE_REFINES", "TOE_GRADE",
-           "TOE_GRADED_MAX_ITER", "toe_branches", "coarse_then_fine"]
+__all__ = ["Schedule", "default_pipeline", "solve_gait", "ToeRise", "TOE_RISES", "toe_gait_from_flat", "same_motion",
+           "as_is", "is_flat_foot_guess_of_toe_gait", "coarse_nodes", "COLD_MU_INITS", "FINE_MAX_ITER",
+           "FINE_STAGE_OPTIONS", "TOE_REFINES", "TOE_GRADE", "TOE_GRADED_MAX_ITER", "toe_branches", "coarse_then_fine"]

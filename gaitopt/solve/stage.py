@@ -61,14 +61,15 @@ ELASTIC_COLD_ONLY = True
 class SolveContext:
     """Settings every stage of one run shares. ``ipopt_options`` apply to every stage (after a step's
     own); ``verify_factor``: the verification's fine grid splits each mesh interval into this many parts;
-    ``compile``: per-point derivatives as compiled C; ``cache``: an NLPCache (None: build every NLP);
+    ``compile``: per-point derivatives as compiled C (True, False, or AUTO: a cached library, else built in
+    the background, :mod:`gaitopt.transcription.compiled`); ``cache``: an NLPCache (None: build every NLP);
     ``progress``: called with each Stage as it finishes; ``live``: called with (stage label, iteration,
     scaled cost, constraint violation) at every Ipopt iteration (None: no callback); ``workers``: worker
     processes for the branches of a multi-start (:mod:`gaitopt.solve.parallel`; 1 runs them here)."""
 
     ipopt_options: dict = field(default_factory=dict)
     verify_factor: int = 4
-    compile: bool = False
+    compile: bool | str = False
     cache: "NLPCache | None" = None
     progress: Callable[[Stage], None] | None = None
     live: Callable[[str, int, float, float], None] | None = None
@@ -123,7 +124,7 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
     res = solve(tp, live=live)
     interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
     stages.append(Stage(label, method.exact_spec(problem), start, res, 0.0 if reused else tp.build_time, reused,
-                        ctx.compile, warm, elastic=elastic))
+                        tp.compiled, warm, elastic=elastic))
     ctx.notify(stages[-1])
     for _ in range(ELASTIC_RAISES):  # an elastic row still violated: a local minimum of the penalty, not an optimum
         if not (res.success and res.elastic_slack > ELASTIC_SLACK_TOL):
@@ -131,7 +132,7 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
         tp.elastic_scale *= ELASTIC_RAISE
         res = solve(tp, res.x, live=live)
         interrupt.check()
-        stages.append(Stage(label, stages[-1].method, StartKind.PREVIOUS, res, 0.0, True, ctx.compile, True,
+        stages.append(Stage(label, stages[-1].method, StartKind.PREVIOUS, res, 0.0, True, tp.compiled, True,
                             elastic_scale=tp.elastic_scale, elastic=elastic))
         ctx.notify(stages[-1])
     tp.elastic_scale = 1.0

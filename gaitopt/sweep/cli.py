@@ -10,6 +10,8 @@ import argparse
 import math
 from pathlib import Path
 
+from gaitopt.transcription.compiled import add_compile_arguments, compile_mode
+
 
 def add_parser(subparsers) -> None:
     from gaitopt.sweep.tasks import GAIT_VARIANTS
@@ -37,8 +39,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--seed", action="append", default=[], metavar="GAIT=FILE",
                    help="start GAIT's sweep at this result's speed, warm-started from it, and continue up then "
                         "down from there (e.g. A=results/gait_A_1.00.json; repeatable)")
-    p.add_argument("--compile", action="store_true",
-                   help="compile the per-point derivatives to C with gcc (about 30 s once, then cached)")
+    add_compile_arguments(p)
     p.add_argument("--refine", type=str, default="1",
                    help="mesh doublings of a start whose NLP converged but whose fine-grid verification failed "
                         "(default 1; 0: none)")
@@ -169,10 +170,7 @@ def config_from_args(args):
         seeds[g] = str(check_regular(f, "--seed file").resolve())
     robot = str(check_regular(args.robot, "robot file").resolve()) if args.robot else None
     load_biped(robot or default_params_path())  # the robot's files parse (a bad one would fail every point)
-    if args.compile:
-        from gaitopt.transcription.compiled import check_cache_dir
-
-        check_cache_dir()
+    mode = compile_mode(args)
     if args.out is not None and not str(args.out).strip():
         raise InputError(f"--out is empty: {args.out!r}")
     out = Path(args.out) if args.out else repo_root() / "results" / "sweep"
@@ -189,7 +187,7 @@ def config_from_args(args):
         except InputError as e:
             raise InputError(f"{flag}: {e}") from None
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
-                       stop_after, tol, seeds, args.compile, refine, grade, args.revisit, args.method)
+                       stop_after, tol, seeds, mode, refine, grade, args.revisit, args.method)
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:

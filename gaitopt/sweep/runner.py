@@ -51,7 +51,8 @@ class SweepConfig:
     stop_after: int = 2
     tol: float = 0.0125
     seeds: dict = field(default_factory=dict)  #: gait -> result file its first point starts from
-    compile: bool = False  #: per-point derivatives as compiled C (about 30 s of gcc once, then cached)
+    #: per-point derivatives as compiled C: True, False or AUTO (gaitopt.transcription.compiled)
+    compile: bool | str = False
     refine: int = 0  #: mesh doublings of a point whose NLP converged but whose verification failed
     grade: int = 0  #: dt meshes graded at each phase's ends (HermiteSimpson's grade)
     revisit: bool = False  #: revisit every point from its neighbours' optima after the descent (plan.py)
@@ -63,7 +64,7 @@ class SweepConfig:
         out = {"nodes": self.nodes, "starts": self.starts, "robot": self.robot, "options": self.options,
                "max_iter": self.max_iter, "stop_after": self.stop_after, "tol": self.tol,
                "seeds": {g: str(p) for g, p in sorted(self.seeds.items())}}
-        if self.compile:
+        if self.compile is True:  # AUTO (the default) is not recorded: compiled or not, the same iterates
             out["compile"] = True
         if self.refine:
             out["refine"] = self.refine

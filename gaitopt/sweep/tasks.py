@@ -71,7 +71,7 @@ class StartTask:
     options: dict = field(default_factory=dict)  #: GaitSpec options (clearance, trunk_roll_zero, ...)
     max_iter: int = 1000
     guess: "ResultFile | None" = field(default=None, repr=False)  #: the optimum to start from
-    compile: bool = False  #: per-point derivatives as compiled C (gaitopt.transcription.compiled)
+    compile: bool | str = False  #: per-point derivatives as compiled C: True, False or AUTO (transcription.compiled)
     refine: int = 0  #: mesh refinements when the NLP converged but the verification failed
     grade: int = 0  #: dt meshes graded at each phase's ends
     method: str = "dt"  #: "dt" or "spline" (the paper's splines on a grid of ``nodes`` intervals; no refinement)

@@ -28,7 +28,7 @@ from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.transcription.blocks import (
     IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, carry_over, integral_block,
 )
-from gaitopt.transcription.compiled import compile_functions
+from gaitopt.transcription.compiled import AUTO, cached_or_background, compile_functions
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
@@ -79,6 +79,11 @@ class Transcribed:
     relay: IterationRelay | None = field(default=None, repr=False)
     #: (elastic term names, Function (x, speed) -> their rows without the slacks, scaled), or None
     elastic: tuple | None = field(default=None, repr=False)
+    #: whether the per-point derivatives are compiled C (:mod:`gaitopt.transcription.compiled`)
+    compiled: bool = False
+    #: the libraries being built in the background for this NLP (compile AUTO): once one has appeared,
+    #: an NLPCache builds the NLP again to use it
+    awaiting: tuple = ()
 
     def __post_init__(self):
         if math.isnan(self.speed):
@@ -143,11 +148,12 @@ class Transcribed:
             initial_slacks(self.problem, self.layout, names, np.array(rows_fn(x0, self.p)).ravel())
 
 
-def node_function(problem, phase_name: str, compile: bool = False):
+def node_function(problem, phase_name: str, compile: bool | str = False, awaiting: list | None = None):
     """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term, y of the rate
-    terms), its Jacobian and Hessian Functions (compiled to C if ``compile``, see
-    :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point, and
-    with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y), else None."""
+    terms), its Jacobian and Hessian Functions (compiled to C if ``compile`` is True, or AUTO and cached,
+    see :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point,
+    and with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y), else None. With AUTO
+    and the library not cached yet, its path is appended to ``awaiting``."""
     dyn, nq = problem.dyn, problem.biped.dims.nq
     z, s, sigma = ca.SX.sym("z", 3 * nq), ca.SX.sym("s"), ca.SX.sym("sigma")
     ctx = NodeContext(dyn, z[:nq], z[nq:2 * nq], z[2 * nq:], s, sigma)
@@ -174,7 +180,11 @@ def node_function(problem, phase_name: str, compile: bool = False):
     fns = [Jf, Hf]
     if ysizes:  # y and its Jacobian alone: what the rate rows' derivatives need, not the path rows' too
         fns.append(ca.Function(f"node_rate_{phase_name}", [z, s, sigma], [y, ca.jacobian(y, z)]))
-    if compile:
+    if compile == AUTO:
+        fns, pending = cached_or_background(fns)
+        if pending is not None and awaiting is not None:
+            awaiting.append(pending)
+    elif compile:
         fns = compile_functions(fns)
     rates = (fns[2], ysizes) if ysizes else None
     return F, (fns[0], fns[1]), blocks, np.concatenate(lb), np.concatenate(ub), rates
@@ -213,11 +223,11 @@ def _declare_common(problem, layout, elastic: bool) -> list[str]:
     return declare_elastic(problem, layout) if elastic else []
 
 
-def _phase_rows(problem, ip, ps, nph, compile, x, var, rows: _Rows, quadratures) -> PointBlock | None:
+def _phase_rows(problem, ip, ps, nph, compile, awaiting, x, var, rows: _Rows, quadratures) -> PointBlock | None:
     """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views), its
     integral rows and its rate-sum rows (:mod:`gaitopt.transcription.rates`); the per-point derivative
     pieces if its points are a layout block."""
-    F, (Jf, Hf), blocks, lb, ub, rates = node_function(problem, ps.name, compile)
+    F, (Jf, Hf), blocks, lb, ub, rates = node_function(problem, ps.name, compile, awaiting)
     n = len(ps.s)
     sigma = problem.step_fraction(ip, ps.s)
     G, L, Y = F.map(n, "serial")(ca.vertcat(ps.Q, ps.V, ps.A), ca.DM(ps.s).T, ca.DM(sigma).T)
@@ -262,11 +272,12 @@ def _event_rows(problem, ectx, var, elastic, elastic_scale, rows: _Rows):
     return penalty, raw
 
 
-def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool = False,
+def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool | str = False,
                elastic: bool = True) -> Transcribed:
     """Build the NLP of ``problem`` with ``method`` and create its Ipopt solver (``compile``: the
-    per-point Jacobians and Hessians as compiled C, cached; ``elastic``: the terms that say so in
-    elastic mode, else every term hard)."""
+    per-point Jacobians and Hessians as compiled C, cached; True, False or AUTO, see
+    :mod:`gaitopt.transcription.compiled`; ``elastic``: the terms that say so in elastic mode, else
+    every term hard)."""
     t0 = time.perf_counter()
     default_blas_threads()  # CasADi's OpenBLAS to one thread, once per process (loaded already or not)
     layout = Layout()
@@ -285,8 +296,10 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     for name, expr, lo, hi, scale in method.inequalities(problem, var):
         sc = np.broadcast_to(np.asarray(scale, dtype=float), (expr.numel(),))
         rows.push(name, expr / ca.DM(sc), np.asarray(lo) / sc, np.asarray(hi) / sc, "method")
+    awaiting: list = []
     points = [pb for ip, ps in enumerate(samples)
-              if (pb := _phase_rows(problem, ip, ps, len(samples), compile, x, var, rows, quadratures)) is not None]
+              if (pb := _phase_rows(problem, ip, ps, len(samples), compile, awaiting, x, var, rows,
+                                    quadratures)) is not None]
     b = method.boundary(problem, var)
     ectx = EventContext(problem.dyn, b.q_end, b.v_end, var[V_PLUS], var[IMPULSE], b.q_start, b.v_start, T_total, speed)
     penalty, raw = _event_rows(problem, ectx, var, elastic, elastic_scale, rows)
@@ -308,7 +321,8 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     solver = ca.nlpsol(f"gait_{problem.name}_{method.name}", "ipopt", {"x": x, "p": pvec, "f": J, "g": gx}, opts)
     tp = Transcribed(problem, method, layout, solver, np.concatenate(rows.lbg), np.concatenate(rows.ubg), rows.blocks,
                      ca.Function("cost_terms", [x, pvec], [terms]), ca.Function("g", [x, pvec], [gx]),
-                     time.perf_counter() - t0, quadratures, relay=relay)
+                     time.perf_counter() - t0, quadratures, relay=relay,
+                     compiled=bool(points) and bool(compile) and not awaiting, awaiting=tuple(awaiting))
     if elastic:
         tp.elastic = (list(elastic), ca.Function("elastic_rows", [x, pvec], [ca.vertcat(*raw)]))
     return tp

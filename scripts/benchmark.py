@@ -5,7 +5,8 @@
 
 For each robot and gait: the default pipeline (``gaitopt solve``'s, from the first guess), one row per
 NLP stage (gaitopt/analysis/benchmark.py: iterations, ms per iteration and its parts) and one for the
-whole solve. ``--compile``: the same with compiled per-point derivatives. ``--paper``: the paper's
+whole solve. ``--compile``: the same with compiled per-point derivatives (and with ``--cli`` each
+command also with ``--no-compile``). ``--paper``: the paper's
 method (SLSQP with finite differences) on gait A beside it. ``--cli``: the commands of the README timed
 as a user runs them, in fresh processes (wall, user and system CPU time). ``--sweep SPEEDS``: a three-gait sweep (gaitopt sweep) into a
 temporary directory, its wall time. Ratios hold on a noisy machine; absolute times do not.
@@ -107,8 +108,12 @@ def run(a) -> int:
               f"{r['iterations']:7d}{r['wall_s']:9.1f}{r['cost']:10.1f}  {r['mesh']}")
     if a.cli:
         with tempfile.TemporaryDirectory() as d:
-            for g, extra in (("A", []), ("B", []), ("B", ["--impactless"])):
-                cmd = ["solve", "--gait", g, *extra, "--speed", f"{a.speed:g}", "--quiet", "--out", f"{d}/{g}{len(extra)}.json"]
+            # with --compile, each command also with --no-compile, one after the other (the default: the
+            # compiled library if cached, else interpreted and built in the background)
+            modes = (["--no-compile"], []) if a.compile else ([],)
+            for (g, extra), mode in ((ge, m) for ge in (("A", []), ("B", []), ("B", ["--impactless"])) for m in modes):
+                cmd = ["solve", "--gait", g, *extra, "--speed", f"{a.speed:g}", *mode, "--quiet",
+                       "--out", f"{d}/{g}{len(extra)}.json"]
                 commands.append(time_command(cmd))
                 c = commands[-1]
                 print(f"{c['command']}: exit {c['exit']}, {c['wall_s']:.1f} s wall, {c['user_s']:.1f} s user, "

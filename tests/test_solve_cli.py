@@ -83,6 +83,27 @@ def test_solve_with_compiled_derivatives(compiled_cache, tmp_path, monkeypatch, 
     assert len(list(compiled_cache.glob("nodes_*.so"))) >= 1
 
 
+def test_compile_flags_and_their_default(monkeypatch, tmp_path, capsys):
+    """Neither flag: AUTO (a cached library, else one built in the background), resolved to False where it
+    cannot compile (GAITOPT_COMPILE=0, as in this suite); --compile waits, --no-compile never; not both."""
+    from gaitopt.cli import build_parser
+    from gaitopt.transcription.compiled import AUTO, compile_mode
+
+    parse = build_parser().parse_args
+    base = ["solve", "--speed", "1.0"]
+    assert parse(base).compile == AUTO
+    assert parse(base + ["--compile"]).compile is True and parse(base + ["--no-compile"]).compile is False
+    monkeypatch.setenv("GAITOPT_CACHE", str(tmp_path))
+    monkeypatch.setenv("GAITOPT_COMPILE", "0")
+    assert compile_mode(parse(base)) is False
+    monkeypatch.setenv("GAITOPT_COMPILE", "1")
+    assert compile_mode(parse(base)) == AUTO
+    assert compile_mode(parse(["sweep", "--gaits", "A", "--speeds", "1.0", "--no-compile"])) is False
+    with pytest.raises(SystemExit) as e:
+        parse(base + ["--compile", "--no-compile"])
+    assert e.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
+
+
 def test_guess_of_gait_a_is_accepted_for_gait_b():
     """--guess: a gait B result for gait B, and a gait A result (its flat-foot subphase) for gait B."""
     from gaitopt.problem import gait_b

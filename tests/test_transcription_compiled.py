@@ -91,8 +91,11 @@ def test_auto_builds_in_the_background_once_then_uses_the_library(tmp_path, monk
     x, y = np.array([0.3, -1.2, 2.0]), 0.7
     for a, b in zip(f(x, y), fc(x, y)):
         assert np.array_equal(np.array(a), np.array(b))
-    assert _wait_for(tmp_path / "gone", timeout=1.0) is False  # (a pause for the shell's clean-up)
-    assert sorted(p.name for p in tmp_path.iterdir()) == [pending.name]  # no source, claim or partial file
+    # no source, claim or partial file once the (niced, so perhaps slow) shell has cleaned up
+    t0 = time.monotonic()
+    while len(list(tmp_path.iterdir())) > 1 and time.monotonic() - t0 < BUILD_WAIT_S:
+        time.sleep(0.2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [pending.name]
 
 
 def test_auto_after_a_failed_build_stays_interpreted(tmp_path, monkeypatch):
@@ -103,7 +106,10 @@ def test_auto_after_a_failed_build_stays_interpreted(tmp_path, monkeypatch):
     assert _wait_for(failed)
     fns, none = compiled.cached_or_background([f], cache=tmp_path)
     assert fns == [f] and none is None and not pending.exists()
-    assert not any(p.name.endswith(".building") for p in tmp_path.iterdir())
+    t0 = time.monotonic()
+    while len(list(tmp_path.iterdir())) > 1 and time.monotonic() - t0 < BUILD_WAIT_S:
+        time.sleep(0.2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [failed.name]  # the claim and the source removed
 
 
 def test_resolve_mode(monkeypatch, tmp_path):

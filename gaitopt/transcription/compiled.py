@@ -13,8 +13,8 @@ Three modes (``SolveContext.compile``, ``gaitopt solve --compile/--no-compile``)
 * ``True``: build the library now if it is not cached (about 30 s of gcc), then use it;
 * ``False``: CasADi's virtual machine;
 * :data:`AUTO` (the commands' default when a compiler is found): the cached library if there is one;
-  otherwise the interpreted Functions now, and the library built in the background (a detached
-  ``nice`` gcc, one per library however many processes ask), for the next NLP built
+  otherwise the interpreted Functions now, and the library built in the background (a ``nice`` gcc
+  that outlives the command, one per library however many processes ask), for the next NLP built
   (:class:`~gaitopt.solve.reuse.NLPCache` rebuilds an NLP once its library has appeared).
 
 ``-ffp-contract=off`` keeps every multiply and add separate, as CasADi's virtual machine evaluates
@@ -163,9 +163,9 @@ def cached_or_background(functions: list, cache: Path | None = None) -> tuple[li
 
 
 def start_background_build(source: bytes, cc: str, lib: Path) -> bool:
-    """Build ``lib`` from ``source`` in a detached, niced process that outlives this one (the library
-    appears atomically when done; if gcc fails, ``<lib>.failed``); False if another build of it holds
-    the claim ``<lib>.building``."""
+    """Build ``lib`` from ``source`` in a niced process of its own process group (a Ctrl-C of the command
+    does not reach it) that outlives this one: the library appears atomically when done (if gcc fails,
+    ``<lib>.failed``). False if another build of it holds the claim ``<lib>.building``."""
     claim = lib.with_name(lib.name + ".building")
     try:
         fd = os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY)

@@ -145,6 +145,9 @@ def test_nlp_cache_rebuilds_once_the_library_appears(compiled_cache, tmp_path, m
     shutil.copy(compiled_cache / lib.name, lib)  # the library appears
     tp2, reused = cache.get(prob, method, opts, compiled.AUTO)
     assert not reused and tp2 is not tp1 and tp2.compiled and tp2.awaiting == ()
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))  # AUTO where it cannot compile: interpreted, said so
+    tp3, _ = NLPCache().get(prob, method, opts, compiled.AUTO)
+    assert not tp3.compiled and tp3.awaiting == ()
     traj = swing_trajectory(prob)
     xs = []
     for tp in (tp1, tp2):

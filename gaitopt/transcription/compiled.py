@@ -71,16 +71,21 @@ def compiler() -> str:
     return os.environ.get("CC", "gcc")
 
 
+def _usable_cache(cache: Path | None = None) -> Path | None:
+    """The cache directory (default :func:`cache_dir`) if the compiler is found and the cache is a
+    writable directory, else None."""
+    if shutil.which(compiler()) is None:
+        return None
+    try:
+        return check_cache_dir(cache)
+    except InputError:
+        return None
+
+
 def auto_available() -> bool:
     """Whether :data:`AUTO` can compile here: ``$GAITOPT_COMPILE`` is not "0", the compiler is found and
     the cache directory is writable."""
-    if os.environ.get("GAITOPT_COMPILE", "") == "0" or shutil.which(compiler()) is None:
-        return False
-    try:
-        check_cache_dir()
-    except InputError:
-        return False
-    return True
+    return os.environ.get("GAITOPT_COMPILE", "") != "0" and _usable_cache() is not None
 
 
 def resolve_mode(mode):
@@ -147,11 +152,8 @@ def cached_or_background(functions: list, cache: Path | None = None) -> tuple[li
     unchanged, the library's path), its build started in the background unless one is running already.
     Where it cannot compile (no compiler, no writable cache: a worker of another machine), (``functions``,
     None): interpreted, never an error."""
-    try:
-        cache = check_cache_dir(cache)
-    except InputError:
-        return functions, None
-    if shutil.which(compiler()) is None:
+    cache = _usable_cache(cache)
+    if cache is None:
         return functions, None
     source, cc, lib = _source_and_library(functions, cache)
     if lib.exists():

@@ -322,7 +322,8 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
     tp = Transcribed(problem, method, layout, solver, np.concatenate(rows.lbg), np.concatenate(rows.ubg), rows.blocks,
                      ca.Function("cost_terms", [x, pvec], [terms]), ca.Function("g", [x, pvec], [gx]),
                      time.perf_counter() - t0, quadratures, relay=relay,
-                     compiled=bool(points) and bool(compile) and not awaiting, awaiting=tuple(awaiting))
+                     compiled=bool(points) and all(pb.hess.is_a("External") for pb in points),
+                     awaiting=tuple(awaiting))
     if elastic:
         tp.elastic = (list(elastic), ca.Function("elastic_rows", [x, pvec], [ca.vertcat(*raw)]))
     return tp

@@ -142,9 +142,16 @@ FINE_MAX_ITER = 600
 #: (the calibrated robot at 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 2.0 m/s, the anthropometric at 1.0;
 #: ``scripts/schedule_experiments.py fine-options``): 1030 iterations in all and no failure, against
 #: 2582 and three 600-iteration caps (1.0 m/s from one start, 1.2 m/s from both: `gaitopt solve --gait
-#: A --speed 1.2` then found no optimum) with 1e-4; the same optima (to 0.01 %, with 1.2 m/s at J 2904.2
+#: A --speed 1.2` had no optimum to keep) with 1e-4; the same optima (to 0.01 %, with 1.2 m/s at J 2904.2
 #: where the capped stages stood at 2906.0)
 FINE_STAGE_OPTIONS = (("ipopt.mu_init", 1e-5),)
+
+
+def fine_stage(schedule: Schedule, cap: bool) -> Solve:
+    """dt at the schedule's mesh from the previous (coarse) optimum, with FINE_STAGE_OPTIONS; ``cap``: at
+    most FINE_MAX_ITER iterations (a multi-start branch)."""
+    return Solve(schedule.dt(schedule.nodes),
+                 ipopt=FINE_STAGE_OPTIONS + ((("ipopt.max_iter", FINE_MAX_ITER),) if cap else ()))
 
 
 #: a toe gait's coarse optimum is finished by at most this many local refinements (the intervals where
@@ -188,8 +195,7 @@ def coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = 
                                  for st in (graded, uniform)), accept=converged)
     steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
-        steps.append(Solve(schedule.dt(schedule.nodes),
-                           ipopt=FINE_STAGE_OPTIONS + ((("ipopt.max_iter", FINE_MAX_ITER),) if cap else ())))
+        steps.append(fine_stage(schedule, cap))
     return Sequence(tuple(steps))
 
 
@@ -219,8 +225,7 @@ def _flat_foot_pipeline(schedule: Schedule):
     branches = []
     for mu in COLD_MU_INITS[:schedule.starts]:
         cold = Solve(schedule.dt(coarse), StartKind.FIRST_GUESS, ipopt=(("ipopt.mu_init", mu),))
-        fine = Solve(schedule.dt(schedule.nodes),
-                     ipopt=FINE_STAGE_OPTIONS + ((("ipopt.max_iter", FINE_MAX_ITER),) if schedule.starts > 1 else ()))
+        fine = fine_stage(schedule, cap=schedule.starts > 1)
         branches.append(Sequence((cold, fine)) if coarse < schedule.nodes else cold)
     return branches[0] if len(branches) == 1 else MultiStart(tuple(branches))
 

@@ -154,3 +154,33 @@ def test_nlp_cache_rebuilds_once_the_library_appears(compiled_cache, tmp_path, m
         tp.start_from(traj, {})
         xs.append(solve(tp).x)
     assert np.array_equal(xs[0], xs[1])
+
+
+def test_node_functions_are_built_once_per_problem_structure(compiled_cache, tmp_path, monkeypatch):
+    """node_function keeps its Functions by problem structure and phase: another speed of the same problem
+    gets the same ones, another structure new ones. With AUTO, an awaited library is reported on every
+    call while it is missing, and the Functions are built again (compiled) once it is there."""
+    from gaitopt.transcription.hermite_simpson import HermiteSimpson
+    from gaitopt.transcription.nlp import transcribe
+
+    monkeypatch.setenv("GAITOPT_CACHE", str(compiled_cache))
+    node_function(gait_a(1.0), "flat", compile=True)  # the library, cached (built here if this test runs alone)
+    monkeypatch.setenv("GAITOPT_CACHE", str(tmp_path))
+    monkeypatch.setattr(compiled, "start_background_build", lambda *a: True)  # "building", never done
+    a = gait_a(1.0)
+    faster = gait_a(1.3, biped=a.biped, dyn=a.dyn)
+    other = gait_a(1.0, trunk_roll_zero=True, biped=a.biped, dyn=a.dyn)
+    F, (J, H), *_ = node_function(a, "flat")
+    F2, (J2, H2), *_ = node_function(faster, "flat")
+    assert F2 is F and J2 is J and H2 is H
+    assert node_function(other, "flat")[0] is not F
+    t1, t2 = transcribe(a, HermiteSimpson(4)), transcribe(faster, HermiteSimpson(6))  # other meshes, one build
+    assert t1.layout.size != t2.layout.size and not t1.compiled and not t2.compiled
+    seen = [[], []]
+    auto = [node_function(a, "flat", compiled.AUTO, w) for w in seen]
+    assert auto[1][1][1] is auto[0][1][1] and not auto[0][1][1].is_a("External")
+    assert len(seen[0]) == 1 and seen[0] == seen[1]
+    shutil.copy(compiled_cache / seen[0][0].name, seen[0][0])  # the library appears
+    after: list = []
+    _, (_, Hc), *_ = node_function(a, "flat", compiled.AUTO, after)
+    assert Hc.is_a("External") and after == []

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -28,7 +29,7 @@ from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.transcription.blocks import (
     IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, carry_over, integral_block,
 )
-from gaitopt.transcription.compiled import AUTO, cached_or_background, compile_functions
+from gaitopt.transcription.compiled import AUTO, cache_dir, cached_or_background, compile_functions, compiler
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
@@ -148,12 +149,43 @@ class Transcribed:
             initial_slacks(self.problem, self.layout, names, np.array(rows_fn(x0, self.p)).ravel())
 
 
+#: node_function's results by (problem structure, phase, compile mode, cache and compiler): the per-point
+#: Functions depend on neither the mesh nor the speed, so every NLP of one problem (each refinement's
+#: mesh, each speed) shares them. Building them is most of an NLP's build: gait B's two phases took 0.7 s
+#: interpreted and 2.5-3.5 s with AUTO (CasADi's C generation for the library's hash), of 0.8 and 3.0 s.
+#: Each entry holds its problem, so that the ids in its structure stay its objects'
+NODE_FUNCTIONS_KEPT = 16
+_NODE_FUNCTIONS: "OrderedDict[tuple, tuple]" = OrderedDict()
+
+
 def node_function(problem, phase_name: str, compile: bool | str = False, awaiting: list | None = None):
     """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term, y of the rate
     terms), its Jacobian and Hessian Functions (compiled to C if ``compile`` is True, or AUTO and cached,
     see :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point,
     and with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y), else None. With AUTO
-    and the library not cached yet, its path is appended to ``awaiting``."""
+    and the library not cached yet, its path is appended to ``awaiting``. Built once per problem
+    structure and phase (:data:`NODE_FUNCTIONS_KEPT` kept); with AUTO built again once the awaited library
+    has appeared."""
+    mode = compile if compile == AUTO else bool(compile)
+    key = (problem.structure(), phase_name, mode) + ((str(cache_dir()), compiler()) if mode else ())
+    hit = _NODE_FUNCTIONS.get(key)
+    if hit is not None and (hit[2] is None or not hit[2].exists()):
+        _NODE_FUNCTIONS.move_to_end(key)
+        out, pending = hit[1], hit[2]
+    else:
+        pending_list: list = []
+        out = _node_function(problem, phase_name, compile, pending_list)
+        pending = pending_list[0] if pending_list else None
+        _NODE_FUNCTIONS[key] = (problem, out, pending)
+        while len(_NODE_FUNCTIONS) > NODE_FUNCTIONS_KEPT:
+            _NODE_FUNCTIONS.popitem(last=False)
+    if pending is not None and awaiting is not None:
+        awaiting.append(pending)
+    F, derivs, blocks, lb, ub, rates = out
+    return F, derivs, list(blocks), lb.copy(), ub.copy(), rates
+
+
+def _node_function(problem, phase_name: str, compile: bool | str, awaiting: list):
     dyn, nq = problem.dyn, problem.biped.dims.nq
     z, s, sigma = ca.SX.sym("z", 3 * nq), ca.SX.sym("s"), ca.SX.sym("sigma")
     ctx = NodeContext(dyn, z[:nq], z[nq:2 * nq], z[2 * nq:], s, sigma)
@@ -182,7 +214,7 @@ def node_function(problem, phase_name: str, compile: bool | str = False, awaitin
         fns.append(ca.Function(f"node_rate_{phase_name}", [z, s, sigma], [y, ca.jacobian(y, z)]))
     if compile == AUTO:
         fns, pending = cached_or_background(fns)
-        if pending is not None and awaiting is not None:
+        if pending is not None:
             awaiting.append(pending)
     elif compile:
         fns = compile_functions(fns)

@@ -7,6 +7,7 @@
     python scripts/schedule_experiments.py toe-routes [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py impactless-start [--speed 1.0] [--workers 2]
     python scripts/schedule_experiments.py fine-options [--speeds 0.4,0.8] [--workers 2]
+    python scripts/schedule_experiments.py continuation [--variants NAME,...] [--workers 2]
 
 ``warm-options``: gait A's fine stage (dt at N = 20 from the N = 10 optimum of each cold start) with
 Ipopt's dual step tied to the primal one and with ``alpha_for_y`` "min-dual-infeas" (the cold stage
@@ -30,7 +31,11 @@ impactless stage) and by the default before 2026-12-24 (gait B refined locally f
 one after the other, each with two worker processes. ``fine-options``: gait A's fine stage (N = 20) from
 the cold N = 10 optimum of each start (the default cold stage), on the problems of ``warm-options``, with
 the warm start's settings (``WARM_START_OPTIONS``) and the variants of :data:`FINE_VARIANTS`
-(``--speeds``: the calibrated robot at these speeds instead).
+(``--speeds``: the calibrated robot at these speeds instead). ``continuation`` (issue 16, lever 6): 12
+continuation steps of the committed sweep (``results/sweep``: A, B, impactless B from 0.4, 0.8, 1.2, 1.6
+m/s to 0.2 m/s faster), each from the source point re-solved on its own mesh, by each of
+:data:`CONTINUATION_VARIANTS` (the mesh, the source's multipliers, the barrier), then up to 6 local
+refinements (``--variants``: some of them, by name).
 Each row: iterations, wall time, cost, verification. Every job is composed of the library's steps
 (gaitopt.solve.steps); jobs run in ``--workers`` processes.
 """
@@ -306,13 +311,73 @@ def cold_scaling_case(job) -> dict:
     return {"case": f"A {robot} {speed} m/s, mu_init {mu:g}", "rows": rows}
 
 
+#: continuation's variants compared by ``continuation``: (the mesh, whether the stage starts from the source's
+#: multipliers, the first stage's own Ipopt options)
+CONTINUATION_VARIANTS = {
+    "base mesh (the sweep's)": ("base", False, ()),
+    "base mesh + mu_init 1e-5": ("base", False, (("ipopt.mu_init", 1e-5),)),
+    "base mesh + mu_init 1e-6": ("base", False, (("ipopt.mu_init", 1e-6),)),
+    "source's mesh": ("source", False, ()),
+    "source's mesh + duals": ("source", True, ()),
+    "source's mesh + duals + pushes 1e-6": ("source", True, (("ipopt.warm_start_bound_push", 1e-6),
+                                                             ("ipopt.warm_start_mult_bound_push", 1e-6),
+                                                             ("ipopt.mu_init", 1e-6))),
+}
+
+
+def continuation_case(job) -> dict:
+    """One continuation step of the committed sweep: the point at ``target`` m/s from the sweep's optimum at
+    ``source`` m/s (re-solved on its own mesh first, which gives its multipliers), by each of
+    CONTINUATION_VARIANTS, each followed by up to 6 local refinements (the sweep's --refine 6)."""
+    from dataclasses import replace
+
+    from gaitopt.provenance import repo_root
+    from gaitopt.result import ResultFile
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import Schedule, default_pipeline, solve_gait
+    from gaitopt.solve.reuse import NLPCache
+    from gaitopt.solve.stage import SolveContext
+    from gaitopt.solve.steps import RefineOnFailure, Solve
+    from gaitopt.solve.warm import from_outcome
+    from gaitopt.transcription.compiled import AUTO
+
+    gait, source, target, names = job
+    rf = ResultFile.load(repo_root() / "results" / "sweep" / "points" / f"{gait}_{source:.4f}.json")
+    src = rf.problem()
+    tgt = replace(rf.spec, speed=target).problem(src.biped, src.dyn)
+    ctx = SolveContext(cache=NLPCache(8), compile=AUTO)
+    t0 = time.perf_counter()
+    again = solve_gait(src, Solve(rf.method, StartKind.GUESS), guess=rf.warm_start(src.dyn), context=ctx)
+    rows = [_row(f"source {source} m/s re-solved", again, t0)]
+    seed = from_outcome(again)
+    seed.stages = []
+    base = default_pipeline(tgt, Schedule(nodes=10, grade=2, refine=6), seed)
+    for name in names:
+        mesh, duals, opts = CONTINUATION_VARIANTS[name]
+        ctx.dual_warm = duals
+        spec = base.step.method if mesh == "base" else again.method
+        pipeline = RefineOnFailure(Solve(spec, StartKind.GUESS, ipopt=opts), 6)
+        assert mesh != "base" or opts or pipeline == base  # the sweep's own continuation, step for step
+        t0 = time.perf_counter()
+        out = solve_gait(tgt, pipeline, guess=seed, context=ctx)
+        row = _row(name, out, t0)
+        row.update(stages=len(out.stages), total_iterations=sum(st.result.iterations for st in out.stages),
+                   first=out.stages[0].result.iterations, duals=out.stages[0].duals)
+        rows.append(row)
+    ctx.close()
+    return {"case": f"{gait} {source} -> {target} m/s", "rows": rows}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("experiment", choices=("warm-options", "toe-finish", "newton-steps", "cold-scaling",
-                                                   "toe-routes", "impactless-start", "fine-options"))
+                                                   "toe-routes", "impactless-start", "fine-options",
+                                                   "continuation"))
     ap.add_argument("--speed", type=float, default=1.0, help="toe-finish, newton-steps: the speed, m/s")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--speeds", type=str, default=None, help="fine-options: the calibrated robot at these speeds, m/s")
+    ap.add_argument("--variants", type=str, default=None,
+                    help="continuation: the variants to run, by name, separated by commas (default: all)")
     a = ap.parse_args(argv)
     if a.workers < 1:
         print("schedule_experiments: error: --workers must be >= 1", file=sys.stderr)
@@ -330,6 +395,14 @@ def main(argv=None) -> int:
             return 2
         fn = fine_options_case
         jobs = [("calibrated", v, mu) for v in speeds for mu in (1e-2, 1e-1)] if speeds else problems
+    elif a.experiment == "continuation":
+        fn = continuation_case
+        names = a.variants.split(",") if a.variants else list(CONTINUATION_VARIANTS)
+        if not set(names) <= set(CONTINUATION_VARIANTS):
+            print(f"schedule_experiments: error: --variants must name variants of {list(CONTINUATION_VARIANTS)}",
+                  file=sys.stderr)
+            return 2
+        jobs = [(g, v, round(v + 0.2, 4), names) for g in ("A", "B", "B-impactless") for v in (0.4, 0.8, 1.2, 1.6)]
     elif a.experiment == "cold-scaling":
         fn, jobs = cold_scaling_case, problems
     elif a.experiment == "impactless-start":

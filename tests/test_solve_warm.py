@@ -86,12 +86,20 @@ def test_a_result_file_without_a_trajectory_is_no_warm_start(problem, tmp_path):
         rf.warm_start(problem.dyn)
 
 
-def test_solve_from_a_saved_result_at_another_speed(guess, problem):
+@pytest.fixture(scope="module")
+def solved(guess, problem):
+    """The problem solved from the saved result at another speed (one dt stage, N = 8), and the stages
+    the progress callback saw."""
     from gaitopt.solve.pipeline import Schedule, solve_gait
     from gaitopt.solve.stage import SolveContext
 
     seen = []
     out = solve_gait(problem, Schedule(nodes=8, refine=0), guess=guess, context=SolveContext(progress=seen.append))
+    return out, seen
+
+
+def test_solve_from_a_saved_result_at_another_speed(solved):
+    out, seen = solved
     assert [s.method.name for s in out.stages] == ["dt"] and out.stages[0].warm and seen == out.stages
     assert out.status.value == "optimal", out.report.summary()
     assert out.trajectory.T == pytest.approx(out.report.step_length / 1.05, rel=1e-6)  # d = v T
@@ -139,3 +147,36 @@ def test_branches_from_a_saved_result_run_in_two_workers_as_serially(guess, prob
     assert len(par.stages) == len(serial.stages) == 2
     assert [s.result.iterations for s in par.stages] == [s.result.iterations for s in serial.stages]
     assert par.cost == pytest.approx(serial.cost, rel=1e-12) and par.status is serial.status
+
+
+def test_multipliers_travel_with_an_outcome_and_serve_only_the_same_nlp(solved, problem):
+    """Issue 16's lever 6: a warm start from an outcome carries its multipliers; a stage of the same NLP
+    (problem structure, exact mesh, elastic mode) starts from them when the context asks for it, any other
+    stage ignores them. From the optimum itself, with the barrier and the pushes at 1e-6 and 1e-8, Ipopt
+    stops at once with them and needs about 20 iterations without (they do not pay across a continuation
+    step, where the active set changes: SolveContext.dual_warm is off by default)."""
+    from gaitopt.solve.outcome import StartKind
+    from gaitopt.solve.pipeline import solve_gait
+    from gaitopt.solve.stage import SolveContext
+    from gaitopt.solve.steps import Solve
+    from gaitopt.transcription.methods import MethodSpec
+
+    first = solved[0]
+    w = from_outcome(first)
+    assert w.duals is not None and w.duals.fits(problem, first.method, elastic=False)
+    assert not w.duals.fits(problem, MethodSpec("dt", 10).build().exact_spec(problem), elastic=False)
+    assert not w.duals.fits(problem, first.method, elastic=True)
+    assert retimed(w, {"flat": 1.0}).duals is None  # another timing of the motion: not these multipliers
+    small = (("ipopt.mu_init", 1e-6), ("ipopt.bound_push", 1e-8), ("ipopt.warm_start_bound_push", 1e-8),
+             ("ipopt.warm_start_mult_bound_push", 1e-8))
+    runs = {}
+    for dual in (False, True):
+        out = solve_gait(problem, Solve(first.method, StartKind.GUESS, ipopt=small), guess=w,
+                         context=SolveContext(dual_warm=dual))
+        assert out.stages[-1].duals is dual and out.stages[-1].stats()["dual_warm_start"] is dual
+        assert out.status.value == "optimal" and out.cost == pytest.approx(first.cost, rel=1e-9)
+        runs[dual] = out.stages[-1].result.iterations
+    assert runs[True] <= 3 < runs[False], runs
+    other = solve_gait(problem, Solve(MethodSpec("dt", 10), StartKind.GUESS, ipopt=(("ipopt.max_iter", 1),)),
+                       guess=w, context=SolveContext(dual_warm=True))
+    assert other.stages[-1].duals is False

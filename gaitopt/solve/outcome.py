@@ -68,6 +68,8 @@ class Stage:
     elastic_scale: float = 1.0
     #: whether the NLP had the elastic terms (their slacks are variables of x)
     elastic: bool = False
+    #: whether Ipopt started from the guess's multipliers (the same NLP's, :class:`~gaitopt.solve.warm.Duals`)
+    duals: bool = False
 
     @property
     def warm(self) -> bool:
@@ -86,7 +88,7 @@ class Stage:
                 "reused_nlp": self.reused, "timing_s": dict(r.timing), "status": r.status, "success": r.success,
                 "iterations": r.iterations, "wall_time_s": r.wall_time, "build_time_s": self.build_time,
                 "cost": r.cost, "max_scaled_violation": r.max_scaled_violation, "elastic_slack": r.elastic_slack,
-                "elastic_scale": self.elastic_scale, "elastic": self.elastic}
+                "elastic_scale": self.elastic_scale, "elastic": self.elastic, "dual_warm_start": self.duals}
 
 
 @dataclass

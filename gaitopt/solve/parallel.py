@@ -97,7 +97,7 @@ def _worker_init(parent: int) -> None:
 
 
 def _run_branch(robot: str, spec, branch, previous: Parcel | None, ipopt: dict, verify_factor: int,
-                compile: bool) -> Parcel:
+                compile: bool, dual_warm: bool = False) -> Parcel:
     global _CONTEXT
     from gaitopt.dynamics.symbolic import BipedDynamics
     from gaitopt.robot.model import load_biped
@@ -111,6 +111,7 @@ def _run_branch(robot: str, spec, branch, previous: Parcel | None, ipopt: dict, 
     if _CONTEXT is None:
         _CONTEXT = SolveContext(cache=NLPCache(size=8))
     _CONTEXT.ipopt_options, _CONTEXT.verify_factor, _CONTEXT.compile = dict(ipopt), verify_factor, compile
+    _CONTEXT.dual_warm = dual_warm
     out = branch.run(problem, unpack(previous, problem), _CONTEXT)
     return pack(out)
 
@@ -132,7 +133,7 @@ class WorkerPool:
         robot = str(problem.biped.source)
         parcel = pack(previous)
         futures = [self._ex.submit(_run_branch, robot, problem.spec, b, parcel, ctx.ipopt_options, ctx.verify_factor,
-                                   ctx.compile) for b in branches]
+                                   ctx.compile, ctx.dual_warm) for b in branches]
         try:
             outs = [unpack(f.result(), problem) for f in futures]
         except BaseException:

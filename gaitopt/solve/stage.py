@@ -45,6 +45,20 @@ COLD_START_OPTIONS = {"ipopt.mu_init": 1e-2}
 #: 1 m/s took 428 iterations with it against 73 (``scripts/schedule_experiments.py cold-scaling`` and
 #: ``newton-steps``; README "Speed"). The spline method's cold stage was not measured and keeps the default.
 DT_COLD_START_OPTIONS = {"ipopt.nlp_scaling_max_gradient": 10.0}
+#: Ipopt's settings for a stage whose guess carries the multipliers of the same NLP (a
+#: :class:`~gaitopt.solve.warm.WarmStart` with :class:`~gaitopt.solve.warm.Duals` that fit: another speed
+#: of the same problem on the same mesh), over WARM_START_OPTIONS: Ipopt starts from those multipliers
+#: (``warm_start_init_point``) instead of its own least-squares estimate. Off by default
+#: (``SolveContext.dual_warm``): issue 16's lever 6, measured on 12 continuation steps of the committed
+#: sweep (A, B, impactless B from 0.4, 0.8, 1.2, 1.6 m/s to 0.2 m/s faster, each on the source's mesh with
+#: up to 6 refinements; ``scripts/schedule_experiments.py continuation``): 1941 iterations in all against
+#: 1731 without the multipliers (1933 with pushes and mu_init at 1e-6), 231 s of wall against 275: fewer
+#: on 6 of the 12 (B and impactless B at 0.4-1.2 m/s) and up to 3.3x more on others (B 1.6 -> 1.8 m/s: 510
+#: against 154), the same optima. Why: from an optimum itself
+#: (gait A, N = 8) with the barrier at 1e-6 and the pushes at 1e-8 they stop Ipopt in 1 iteration against
+#: 22 without, but 0.1 m/s away, where the active set changes, they took 84 against 39 (107 against 60
+#: with 1e-9): an interior point's warm start does not survive an active-set change
+DUAL_WARM_OPTIONS = {"ipopt.warm_start_init_point": "yes"}
 #: an elastic term's slack above this (scaled units) after a converged solve means the penalty was too
 #: weak there: the stage is re-solved from its optimum with the weights ELASTIC_RAISE times larger, at
 #: most ELASTIC_RAISES times (the same NLP: the weight scale is its parameter p[1])
@@ -65,7 +79,9 @@ class SolveContext:
     the background, :mod:`gaitopt.transcription.compiled`); ``cache``: an NLPCache (None: build every NLP);
     ``progress``: called with each Stage as it finishes; ``live``: called with (stage label, iteration,
     scaled cost, constraint violation) at every Ipopt iteration (None: no callback); ``workers``: worker
-    processes for the branches of a multi-start (:mod:`gaitopt.solve.parallel`; 1 runs them here)."""
+    processes for the branches of a multi-start (:mod:`gaitopt.solve.parallel`; 1 runs them here);
+    ``dual_warm``: a stage starts from its guess's multipliers when they are the same NLP's
+    (:data:`DUAL_WARM_OPTIONS`; off: measured not to pay)."""
 
     ipopt_options: dict = field(default_factory=dict)
     verify_factor: int = 4
@@ -75,6 +91,9 @@ class SolveContext:
     live: Callable[[str, int, float, float], None] | None = None
     #: worker processes for a multi-start's branches (1: serial, in this process)
     workers: int = 1
+    #: start a stage from its guess's multipliers when they are the same NLP's (DUAL_WARM_OPTIONS; measured
+    #: not to pay, hence off)
+    dual_warm: bool = False
     _pool: "WorkerPool | None" = field(default=None, repr=False)
 
     def notify(self, stage: Stage) -> None:
@@ -109,22 +128,33 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
     opts = dict(WARM_START_OPTIONS if warm else COLD_START_OPTIONS)
     if not warm and spec.name == "dt":
         opts.update(DT_COLD_START_OPTIONS)
-    opts.update(ipopt or {})
-    opts.update(ctx.ipopt_options)
     method = spec.build()
     elastic = start is StartKind.FIRST_GUESS  # elastic mode is a device of cold starts (ELASTIC_COLD_ONLY)
+    duals = getattr(guess, "duals", None)
+    if not (warm and ctx.dual_warm and duals is not None and duals.fits(problem, method.exact_spec(problem), elastic)):
+        duals = None
+    if duals is not None:
+        opts.update(DUAL_WARM_OPTIONS)
+    opts.update(ipopt or {})
+    opts.update(ctx.ipopt_options)
     if ctx.cache is not None:
         tp, reused = ctx.cache.get(problem, method, opts, ctx.compile, elastic)
     else:
         tp, reused = transcribe(problem, method, opts, compile=ctx.compile, elastic=elastic), False
     tp.start_from(guess.trajectory, guess.values)
+    lam = {}
+    if duals is not None:
+        if duals.lam_x.shape != (tp.layout.size,) or duals.lam_g.shape != tp.lbg.shape:
+            raise ValueError(f"multipliers of sizes {duals.lam_x.size}, {duals.lam_g.size} for the NLP of "
+                             f"{problem.label} with {tp.layout.size} variables and {tp.lbg.size} rows")
+        lam = {"lam_g0": duals.lam_g, "lam_x0": duals.lam_x}
     label = problem.label
     live = None if ctx.live is None else (lambda it, f, viol: ctx.live(f"{label} {method.name}", it, f, viol))
     stages = list(getattr(guess, "stages", []))
-    res = solve(tp, live=live)
+    res = solve(tp, live=live, **lam)
     interrupt.check()  # CasADi swallows a Ctrl-C during Ipopt's iterations: re-raise it (issue 10)
     stages.append(Stage(label, method.exact_spec(problem), start, res, 0.0 if reused else tp.build_time, reused,
-                        tp.compiled, warm, elastic=elastic))
+                        tp.compiled, warm, elastic=elastic, duals=duals is not None))
     ctx.notify(stages[-1])
     for _ in range(ELASTIC_RAISES):  # an elastic row still violated: a local minimum of the penalty, not an optimum
         if not (res.success and res.elastic_slack > ELASTIC_SLACK_TOL):
@@ -141,4 +171,5 @@ def solve_stage(problem: "GaitProblem", spec: "MethodSpec", guess, start: StartK
     return Outcome(problem, stages[-1].method, stages, traj, report, res.values)
 
 
-__all__ = ["SolveContext", "solve_stage", "WARM_START_OPTIONS", "COLD_START_OPTIONS", "DT_COLD_START_OPTIONS"]
+__all__ = ["SolveContext", "solve_stage", "WARM_START_OPTIONS", "DUAL_WARM_OPTIONS", "COLD_START_OPTIONS",
+           "DT_COLD_START_OPTIONS"]

@@ -14,7 +14,12 @@ stored fine-grid samples t_i, q_i, v_i, a_i (s, rad, rad/s, rad/s^2) -- on [t_i,
 h = t_i+1 - t_i and tau = (t - t_i) / h, q is the cubic Hermite interpolant of (q_i, v_i, q_i+1, v_i+1),
 v that of (v_i, a_i, v_i+1, a_i+1), a linear; so q, v, a are continuous, and exact for the cubic pieces
 of a dt optimum sampled at its own knots -- and V+ and the impulse are recomputed by the impact map (12)
-from the stored pre-impact state (q(T), v-). The duals are not stored: a warm start is primal only.
+from the stored pre-impact state (q(T), v-).
+
+``duals`` (:class:`Duals`, optional): the multipliers of the NLP that produced the optimum, with that
+NLP's identity (the problem's structure and the method's exact spec, mesh included). A stage whose NLP
+is the same one (another speed: only the parameter p changes) starts from them too
+(:func:`gaitopt.solve.stage.solve_stage`, ``ipopt.warm_start_init_point``); any other stage ignores them.
 
 :func:`retimed` relabels the phases of a guess (the same motion in time, other phase durations), so
 that a gait with a toe phase can start from a flat-foot optimum and back.
@@ -32,6 +37,24 @@ from gaitopt.transcription.base import Trajectory
 from gaitopt.transcription.blocks import IMPULSE, V_PLUS, carry_over
 
 
+@dataclass(frozen=True, eq=False)
+class Duals:
+    """The multipliers of an optimum (CasADi's: ``lam_g`` (ng,), ``lam_x`` (nx,), of the scaled NLP) and the
+    NLP they belong to: ``structure`` (:meth:`~gaitopt.problem.gait.GaitProblem.structure`), ``spec``
+    (the method's exact :class:`~gaitopt.transcription.methods.MethodSpec`), ``elastic`` (whether the NLP
+    had the elastic terms' slacks)."""
+
+    structure: tuple
+    spec: object
+    elastic: bool
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+
+    def fits(self, problem, spec, elastic: bool) -> bool:
+        """Whether these are multipliers of the NLP of ``problem`` by ``spec`` (``elastic`` mode)."""
+        return self.structure == problem.structure() and self.spec == spec and self.elastic == bool(elastic)
+
+
 @dataclass
 class WarmStart:
     """An earlier optimum to start from (see the module docstring). ``label``, ``speed`` (m/s),
@@ -44,6 +67,7 @@ class WarmStart:
     speed: float = math.nan
     cost: float = math.nan
     source: str = ""
+    duals: Duals | None = field(default=None, repr=False)
 
     @property
     def phases(self) -> tuple[str, ...]:
@@ -103,9 +127,14 @@ def impact_values(dyn, q_end, v_minus) -> dict:
 def from_outcome(outcome) -> WarmStart:
     """A :class:`WarmStart` from an :class:`~gaitopt.solve.outcome.Outcome` (its own interpolant, values
     and history)."""
-    prob = outcome.problem
+    prob, st = outcome.problem, outcome.final
+    r = st.result
+    duals = None
+    if r.lam_x is not None:
+        duals = Duals(prob.structure(), st.method, bool(st.elastic), np.asarray(r.lam_g, dtype=float).copy(),
+                      np.asarray(r.lam_x, dtype=float).copy())
     return WarmStart(outcome.trajectory, carry_over(outcome.values), list(outcome.stages), prob.label, prob.speed,
-                     float(outcome.report.cost), "outcome")
+                     float(outcome.report.cost), "outcome", duals)
 
 
 def retimed(guess, phases: dict[str, float]) -> WarmStart:
@@ -123,4 +152,5 @@ def retimed(guess, phases: dict[str, float]) -> WarmStart:
     return WarmStart(traj, dict(g.values), list(g.stages), g.label, g.speed, g.cost, g.source)
 
 
-__all__ = ["WarmStart", "HermiteSampler", "from_outcome", "retimed", "hermite_sampler", "impact_values", "travels"]
+__all__ = ["WarmStart", "Duals", "HermiteSampler", "from_outcome", "retimed", "hermite_sampler", "impact_values",
+           "travels"]

@@ -151,9 +151,10 @@ class Transcribed:
 
 #: node_function's results by (problem structure, phase, compile mode, cache and compiler): the per-point
 #: Functions depend on neither the mesh nor the speed, so every NLP of one problem (each refinement's
-#: mesh, each speed) shares them. Building them is most of an NLP's build: gait B's two phases took 0.7 s
-#: interpreted and 2.5-3.5 s with AUTO (CasADi's C generation for the library's hash), of 0.8 and 3.0 s.
-#: Each entry holds its problem, so that the ids in its structure stay its objects'
+#: mesh, each speed) shares them. Building them was most of an NLP's build: gait B's two phases took 0.7 s
+#: of its NLP's 0.8 s interpreted, and 2.5-3.5 s of 3.0 s with AUTO (CasADi's C generation for the
+#: library's hash); the next NLPs of the problem now build in 0.3 s and 0.4 s. Each entry holds its
+#: problem, so that the ids in its structure stay its objects'
 NODE_FUNCTIONS_KEPT = 16
 _NODE_FUNCTIONS: "OrderedDict[tuple, tuple]" = OrderedDict()
 

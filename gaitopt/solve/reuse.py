@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 
-from gaitopt.transcription.compiled import AUTO
+from gaitopt.transcription.compiled import mode_key
 from gaitopt.transcription.nlp import Transcribed, transcribe
 
 
@@ -36,7 +36,7 @@ class NLPCache:
         """The problem's structure, the method's exact spec (mesh included), the options, compilation
         (True, False or AUTO), elastic mode."""
         return (problem.structure(), method.exact_spec(problem), repr(sorted((ipopt_options or {}).items())),
-                compile if compile == AUTO else bool(compile), bool(elastic))
+                mode_key(compile), bool(elastic))
 
     def get(self, problem, method, ipopt_options: dict | None = None, compile: bool | str = False,
             elastic: bool = True) -> tuple[Transcribed, bool]:

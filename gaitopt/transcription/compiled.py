@@ -88,6 +88,11 @@ def auto_available() -> bool:
     return os.environ.get("GAITOPT_COMPILE", "") != "0" and _usable_cache() is not None
 
 
+def mode_key(mode):
+    """A compile mode as a cache key: :data:`AUTO` as it is, anything else as True or False."""
+    return mode if mode == AUTO else bool(mode)
+
+
 def resolve_mode(mode):
     """A command's ``--compile`` value as the mode it runs: :data:`AUTO` becomes False where
     :func:`auto_available` says it cannot compile."""

@@ -29,7 +29,9 @@ from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.transcription.blocks import (
     IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, carry_over, integral_block,
 )
-from gaitopt.transcription.compiled import AUTO, cache_dir, cached_or_background, compile_functions, compiler
+from gaitopt.transcription.compiled import (
+    AUTO, cache_dir, cached_or_background, compile_functions, compiler, mode_key,
+)
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
@@ -167,7 +169,7 @@ def node_function(problem, phase_name: str, compile: bool | str = False, awaitin
     and the library not cached yet, its path is appended to ``awaiting``. Built once per problem
     structure and phase (:data:`NODE_FUNCTIONS_KEPT` kept); with AUTO built again once the awaited library
     has appeared."""
-    mode = compile if compile == AUTO else bool(compile)
+    mode = mode_key(compile)
     key = (problem.structure(), phase_name, mode) + ((str(cache_dir()), compiler()) if mode else ())
     hit = _NODE_FUNCTIONS.get(key)
     if hit is not None and (hit[2] is None or not hit[2].exists()):

@@ -259,7 +259,7 @@ def test_problem_carries_every_spec_option(v2, tmp_path):
     rf = ResultFile.load(v2["B"])
     spec = rf.spec.replace(clearance=0.03, trunk_roll_zero=True, max_step_width=0.3, toe_angle_range=(6.0, 40.0),
                            max_impulse_share=0.2, speed=1.0, max_trunk_tilt=20.0,
-                           torque_rate=0.01, leg_gap=0.1)
+                           torque_rate=0.01, leg_gap=0.1, torque_rate_between=True)
     back = ResultFile.load(dataclasses.replace(rf, spec=spec).save(tmp_path / "opts.json"))
     prob = back.problem()
     assert prob.spec == spec
@@ -268,6 +268,7 @@ def test_problem_carries_every_spec_option(v2, tmp_path):
     assert prob.path["leg_gap"].params == {"gap": 0.1} and prob.path["leg_gap"].lb == 0.1
     assert rf.problem().path["leg_gap"].params == {"gap": prob.biped.foot_width}  # the default
     assert prob.rates.names() == ["torque_rate"] and prob.rates["torque_rate"].weight == pytest.approx(1e-4)
+    assert prob.rates["torque_rate"].between and not rf.problem().rates.names()
 
 
 def test_problem_on_another_robot_of_the_same_joints(v2, anthro):

@@ -60,6 +60,7 @@ BAD = {
     "max-trunk-tilt -5": (["--max-trunk-tilt", "-5"], "--max-trunk-tilt"),
     "torque-rate 0": (["--torque-rate", "0"], "--torque-rate"),
     "torque-rate inf": (["--torque-rate", "inf"], "--torque-rate"),
+    "torque-rate-between alone": (["--torque-rate-between"], "--torque-rate-between needs --torque-rate"),
     "speeds of 5000 digits": (["--speeds", "1" + "0" * 5000], "--speeds"),
 }
 
@@ -122,4 +123,7 @@ def test_spec_options_reach_every_point_only_when_given(tmp_path):
                                               "--leg-gap", "0.1"]))
     spec = spec_of("B", 1.0, cfg.options)
     assert (spec.torque_rate, spec.max_trunk_tilt, spec.leg_gap) == (0.02, 15.0, 0.1)
+    assert not spec.torque_rate_between and "torque_rate_between" not in cfg.options
+    between = config_from_args(parser.parse_args([*base, "--torque-rate", "0.02", "--torque-rate-between"]))
+    assert spec_of("B", 1.0, between.options).torque_rate_between
     assert spec.problem().rates.names() == ["torque_rate"]

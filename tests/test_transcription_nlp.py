@@ -12,12 +12,16 @@ from gaitopt.transcription.nlp import J_REF, transcribe
 from gaitopt.transcription.spline import PaperSpline
 
 
-@pytest.mark.parametrize("rate", [None, 0.05], ids=["", "torque-rate"])
+@pytest.mark.parametrize("rate", [None, 0.05, "between"], ids=["", "torque-rate", "torque-rate-between"])
 @pytest.mark.parametrize("gait", [gait_a, gait_b], ids=["A", "B"])
 @pytest.mark.parametrize("method", [HermiteSimpson(4), HermiteSimpson(4, grade=1), PaperSpline(4)],
                          ids=["dt", "dt-graded", "spline"])
 def test_structured_derivatives_equal_automatic(method, gait, rate):
-    prob = gait(1.0, trunk_roll_zero=True, torque_rate=rate)
+    """(With the rate through the quarter points, its rows are CasADi's beside the structured rest.)"""
+    if rate == "between" and method.name != "dt":
+        pytest.skip("the quarter points are dt's interpolant")
+    between = rate == "between"
+    prob = gait(1.0, trunk_roll_zero=True, torque_rate=0.05 if between else rate, torque_rate_between=between)
     tp = transcribe(prob, method)
     tp.speed = 1.3  # the NLP's parameter p: derivatives at another speed than the problem's
     H = tp.solver.get_function("nlp_hess_l")
@@ -90,17 +94,10 @@ def test_first_guess_satisfies_lifting_and_integral_rows(method):
     assert np.all(np.array(tp.cost_terms(x0)) > 0.0)
 
 
-def test_torque_rate_term_equals_pinocchio_on_the_points():
-    """The NLP's torque-rate penalty (GaitSpec.torque_rate, lifted as rate sums) equals t_c^2 (1/d)
-    sum_i ||tau_i+1 - tau_i||^2 / dt_i over the points, the torques from Pinocchio's RNEA; from the
-    first guess the rate-sum rows hold (Ipopt starts with the guess's true penalty)."""
-    import pinocchio as pin
-
+def _at_first_guess(prob, method):
+    """The NLP and its x at the first guess, where the rate-sum rows hold."""
     from gaitopt.transcription.guess import swing_trajectory
 
-    tc = 0.02
-    prob = gait_b(1.0, torque_rate=tc)
-    method = HermiteSimpson(4, grade=1)
     tp = transcribe(prob, method)
     method.guess_from(prob, tp.layout, swing_trajectory(prob), {})
     tp.initialise_integrals()
@@ -108,6 +105,19 @@ def test_torque_rate_term_equals_pinocchio_on_the_points():
     g = np.array(tp.g_fn(x0)).ravel()
     for ph in prob.phases:
         assert np.max(np.abs(g[tp.rows_of(f"{ph.name}/rate_sum")[0].indices()])) <= 1e-9
+    return tp, x0
+
+
+def test_torque_rate_term_equals_pinocchio_on_the_points():
+    """The NLP's torque-rate penalty (GaitSpec.torque_rate, lifted as rate sums) equals t_c^2 (1/d)
+    sum_i ||tau_i+1 - tau_i||^2 / dt_i over the points, the torques from Pinocchio's RNEA; from the
+    first guess the rate-sum rows hold (Ipopt starts with the guess's true penalty)."""
+    import pinocchio as pin
+
+    tc = 0.02
+    prob = gait_b(1.0, torque_rate=tc)
+    method = HermiteSimpson(4, grade=1)
+    tp, x0 = _at_first_guess(prob, method)
     values, chain = tp.layout.unpack(x0), prob.biped.chain
     data, nq, total, T_all = chain.createData(), prob.biped.dims.nq, 0.0, 0.0
     for ph in prob.phases:
@@ -120,3 +130,55 @@ def test_torque_rate_term_equals_pinocchio_on_the_points():
     terms = dict(zip(prob.cost_names(), np.array(tp.cost_terms(x0)).ravel()))
     assert terms["torque_rate"] == pytest.approx(tc ** 2 * total / (prob.speed * T_all), rel=1e-9)
     assert terms["torque_rate"] > 0 and list(terms) == ["torque_squared", "torque_rate"]
+
+
+def test_torque_rate_between_equals_pinocchio_on_the_4x_grid():
+    """With GaitSpec.torque_rate_between the penalty's sum runs through the knots, the quarter points
+    and the midpoints in time order (the verification's 4x grid): it equals t_c^2 (1/d) sum over those
+    samples of ||tau_j+1 - tau_j||^2 / dt_j, the torques from Pinocchio's RNEA at the points' own z and at
+    the quarter points' interpolant (the trajectory's sampler), and it exceeds the points-only penalty
+    of the same guess."""
+    import pinocchio as pin
+
+    tc = 0.02
+    prob = gait_b(1.0, torque_rate=tc, torque_rate_between=True)
+    method = HermiteSimpson(4, grade=1)
+    tp, x0 = _at_first_guess(prob, method)
+    values, chain = tp.layout.unpack(x0), prob.biped.chain
+    traj, mesh = method.trajectory(prob, values), method.mesh_for(prob)
+    data, nq, total, t0 = chain.createData(), prob.biped.dims.nq, 0.0, 0.0
+    for ph in prob.phases:
+        z, T, kn = values[f"{ph.name}.z"], traj.durations[ph.name], mesh.knots(ph.name)
+        tau, t = [], []
+        for i in range(len(kn) - 1):
+            for frac in (0.0, 0.25, 0.5, 0.75):
+                ti = t0 + T * (kn[i] + frac * (kn[i + 1] - kn[i]))
+                if frac in (0.0, 0.5):  # a point: its own z
+                    p = 2 * i + (frac > 0)
+                    tau.append(pin.rnea(chain, data, z[:nq, p], z[nq:2 * nq, p], z[2 * nq:, p]))
+                else:
+                    q, v, a = traj.sample(np.array([ti]))
+                    tau.append(pin.rnea(chain, data, q[0], v[0], a[0]))
+                t.append(ti)
+        tau.append(pin.rnea(chain, data, z[:nq, -1], z[nq:2 * nq, -1], z[2 * nq:, -1]))
+        t.append(t0 + T)
+        tau = np.array(tau)
+        total += np.sum(np.sum(np.diff(tau[:, 1:], axis=0) ** 2, axis=1) / np.diff(t))
+        t0 += T
+    terms = dict(zip(prob.cost_names(), np.array(tp.cost_terms(x0)).ravel()))
+    assert terms["torque_rate"] == pytest.approx(tc ** 2 * total / (prob.speed * t0), rel=1e-9)
+    points_only, x1 = _at_first_guess(gait_b(1.0, torque_rate=tc), method)
+    on_points = dict(zip(prob.cost_names(), np.array(points_only.cost_terms(x1)).ravel()))["torque_rate"]
+    assert 0 < on_points < terms["torque_rate"]
+
+
+def test_torque_rate_between_is_dts_and_needs_a_rate():
+    """The spline method (the dt pipeline's warm-start stage) keeps the rate on its own samples: the
+    same NLP rows as without ``between``."""
+    from gaitopt.errors import InputError
+
+    problems = [gait_a(1.0, torque_rate=0.02, torque_rate_between=b) for b in (False, True)]
+    rows = [[(r.name, r.size) for r in transcribe(prob, PaperSpline(4)).rows] for prob in problems]
+    assert rows[0] == rows[1] and ("flat/rate_sum", 1) in rows[0]
+    with pytest.raises(InputError, match="needs a torque rate"):
+        gait_a(1.0, torque_rate_between=True)

@@ -198,7 +198,7 @@ def problem_of(spec: GaitSpec, biped=None, dyn=None) -> GaitProblem:
         prob.events.add(lib.impulse_share_max(biped, spec.max_impulse_share))
     prob.costs.add(lib.torque_squared())
     if spec.torque_rate is not None:
-        prob.rates.add(lib.torque_rate(spec.torque_rate))
+        prob.rates.add(lib.torque_rate(spec.torque_rate, between=spec.torque_rate_between))
     return prob
 
 

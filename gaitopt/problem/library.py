@@ -320,10 +320,12 @@ def torque_squared() -> CostTerm:
     return CostTerm("torque_squared", lambda c: ca.sumsqr(c.tau[1:]), doc="(1/d) int Gamma'Gamma dt (34)", check="torque_squared")
 
 
-def torque_rate(time_constant: float) -> RateCost:
+def torque_rate(time_constant: float, between: bool = False) -> RateCost:
     """The rate of the motorised joints' torques, penalised with weight time_constant^2 (s^2): the NLP
     minimises J + (t_c^2 / d) int ||dGamma/dt||^2 dt. Off by default; it damps the torques' chattering
     at the mesh's frequency (their total variation several times their range, in directions the cost
-    hardly sees) at the price of a little J."""
+    hardly sees) at the price of a little J. ``between``: the rate also through each interval's quarter
+    points (:class:`~gaitopt.problem.terms.RateCost`)."""
+    where = ", knots, midpoints and quarter points" if between else ""
     return RateCost("torque_rate", lambda c: c.tau[1:], float(time_constant) ** 2,
-                    doc=f"(t_c^2/d) int ||dGamma/dt||^2 dt, t_c = {time_constant:g} s")
+                    doc=f"(t_c^2/d) int ||dGamma/dt||^2 dt, t_c = {time_constant:g} s{where}", between=bool(between))

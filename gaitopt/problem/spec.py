@@ -43,7 +43,8 @@ class GaitSpec:
     the trunk's tilt from the vertical throughout the step (deg), or None; torque_rate: time constant t_c
     (s) of a penalty t_c^2 (1/d) int ||dGamma/dt||^2 dt on the torques' rate (at the points) added to the NLP's
     cost (:func:`~gaitopt.problem.library.torque_rate`), or None. It smooths the torques; the reported
-    cost J stays the paper's. leg_gap: the least lateral distance of the swing ankle and knee from the
+    cost J stays the paper's. torque_rate_between: that penalty also through each interval's quarter points
+    (dt; the verification's 4x grid), not only the points. leg_gap: the least lateral distance of the swing ankle and knee from the
     stance ones in the trunk's frame (m, :func:`~gaitopt.problem.library.leg_gap`); None: the robot's
     foot width.
     """
@@ -59,6 +60,7 @@ class GaitSpec:
     max_trunk_tilt: float | None = None
     torque_rate: float | None = None
     leg_gap: float | None = None
+    torque_rate_between: bool = False
 
     def __post_init__(self):
         if self.gait not in GAIT_NAMES:
@@ -90,6 +92,9 @@ class GaitSpec:
             if not 0 < r <= 1:
                 raise InputError(f"torque rate time constant must be > 0 and at most 1 s, got {self.torque_rate!r}")
             object.__setattr__(self, "torque_rate", r)
+        object.__setattr__(self, "torque_rate_between", _flag(self.torque_rate_between, "torque_rate_between"))
+        if self.torque_rate_between and self.torque_rate is None:
+            raise InputError("torque_rate_between needs a torque rate time constant (torque_rate)")
         if self.leg_gap is not None:
             g = finite_number(self.leg_gap, "leg_gap")
             if not -0.5 <= g <= 0.5:

@@ -178,12 +178,16 @@ class RateCost:
     vector fn of one point (e.g. the torques), evaluated on each phase's points as
     sum_i ||fn_i+1 - fn_i||^2 / (t_i+1 - t_i). Phases are not coupled: a jump at a phase junction is
     free. ``weight`` in s^2 when fn is a torque: the NLP then minimises J + weight (1/d) int
-    ||dGamma/dt||^2 dt, in J's units (N^2.m.s)."""
+    ||dGamma/dt||^2 dt, in J's units (N^2.m.s). With ``between`` the sum also runs through the
+    interpolant's quarter points of every interval (``--method dt``: t_k + h/4, t_k + 3h/4, between the
+    knots and the midpoints), the verification's 4x grid: a bow of fn inside an interval then costs
+    too (:func:`~gaitopt.transcription.rates.between_rate_row`)."""
 
     name: str
     fn: Callable[[NodeContext], ca.SX]
     weight: float
     doc: str = ""
+    between: bool = False
 
 
 @dataclass

@@ -31,7 +31,7 @@ V1_OPTIONS = ("clearance", "trunk_roll_zero", "max_step_width", "impactless", "t
 SPEC_TYPES = {"gait": "string", "speed": "number", "impactless": "bool", "clearance": "number",
               "trunk_roll_zero": "bool", "max_step_width": "number", "toe_angle_range": "pair",
               "max_impulse_share": "number", "max_trunk_tilt": "number",
-              "torque_rate": "number", "leg_gap": "number"}
+              "torque_rate": "number", "leg_gap": "number", "torque_rate_between": "bool"}
 
 
 def parse_result(cls, d, r: Reader):

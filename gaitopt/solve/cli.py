@@ -88,6 +88,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--torque-rate", type=str, default=None, metavar="SECONDS",
                    help="smooth the torques: add t_c^2 (1/d) int |dGamma/dt|^2 dt to the NLP's cost, t_c in s "
                         "(e.g. 0.01); the reported J stays the paper's")
+    p.add_argument("--torque-rate-between", action="store_true",
+                   help="with --torque-rate: the rate also through each interval's quarter points (dt), the "
+                        "verification's 4x grid, not only the knots and midpoints")
     p.add_argument("--leg-gap", type=str, default=None, metavar="M",
                    help="least lateral distance of the swing ankle and knee from the stance ones in the trunk's "
                         "frame, m (default: the robot's foot width)")
@@ -122,6 +125,7 @@ def parse_spec(args):
                 max_step_width=None if args.max_step_width is None else _float(args.max_step_width, "--max-step-width"),
                 max_trunk_tilt=None if args.max_trunk_tilt is None else _float(args.max_trunk_tilt, "--max-trunk-tilt"),
                 torque_rate=None if args.torque_rate is None else _float(args.torque_rate, "--torque-rate"),
+                torque_rate_between=args.torque_rate_between,
                 leg_gap=None if args.leg_gap is None else _float(args.leg_gap, "--leg-gap"))
     try:
         return GaitSpec(gait, speed, **opts)
@@ -181,7 +185,7 @@ def load_guess(path: str, problem):
 
 
 def run(args: argparse.Namespace) -> int:
-    from gaitopt.errors import SolveError
+    from gaitopt.errors import InputError, SolveError
     from gaitopt.io import prove_writable
     from gaitopt.result import ResultFile
     from gaitopt.result.summary import summary
@@ -191,6 +195,8 @@ def run(args: argparse.Namespace) -> int:
     from gaitopt.solve.stage import SolveContext
 
     spec, schedule = parse_spec(args), parse_schedule(args)
+    if spec.torque_rate_between and schedule.method != "dt":
+        raise InputError(f"--torque-rate-between needs --method dt, not {schedule.method}")
     # an explicit --out "" is bad input, not the default; the file is created (and removed) to prove it
     out = prove_writable(args.out if args.out is not None else default_out(spec.label, spec.speed, schedule.method))
     mode = compile_mode(args)

@@ -58,6 +58,8 @@ def add_parser(subparsers) -> None:
                    help="bound the trunk's tilt from the vertical throughout the step, deg")
     p.add_argument("--torque-rate", type=float, default=None, metavar="SECONDS",
                    help="smooth the torques: add t_c^2 (1/d) int |dGamma/dt|^2 dt to the NLP's cost, t_c in s")
+    p.add_argument("--torque-rate-between", action="store_true",
+                   help="with --torque-rate: the rate also through each interval's quarter points (dt)")
     p.add_argument("--leg-gap", type=float, default=None, metavar="M",
                    help="least lateral distance of the swing ankle and knee from the stance ones, m "
                         "(default: the robot's foot width)")
@@ -186,6 +188,10 @@ def config_from_args(args):
             options[key] = getattr(GaitSpec(**{key: value}), key)
         except InputError as e:
             raise InputError(f"{flag}: {e}") from None
+    if args.torque_rate_between:
+        if "torque_rate" not in options:
+            raise InputError("--torque-rate-between needs --torque-rate")
+        options["torque_rate_between"] = True
     return SweepConfig(gaits, speeds, str(out), nodes, starts, workers, args.scheduler, robot, options, max_iter,
                        stop_after, tol, seeds, mode, refine, grade, args.revisit, args.method)
 

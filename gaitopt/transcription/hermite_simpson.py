@@ -127,6 +127,27 @@ class HermiteSimpson:
             out.append(PhaseSamples(ph.name, q, v, a, s, w, var[f"{ph.name}.T"], z_block=f"{ph.name}.z"))
         return out
 
+    def between(self, problem, var, phase: str):
+        """The interpolant at each interval's quarter points tau = 1/4, 3/4 (the sampler's: q the cubic
+        Hermite of (q, v), v that of (v, a), a the quadratic through a_k, a_m, a_k+1): z (3 nq, 2 N), in
+        time order, and their phase times s (2 N,). On the verification's 4x grid these are the samples
+        that are not points."""
+        nq, mesh = problem.biped.dims.nq, self.mesh_for(problem)
+        f = mesh.fractions(phase)
+        N = len(f)
+        q, v, a = self._split(var[f"{phase}.z"], nq)
+        h = self._h(var[f"{phase}.T"], f, nq)
+        k, m, k1 = slice(0, 2 * N - 1, 2), slice(1, 2 * N, 2), slice(2, 2 * N + 1, 2)
+        cols, s0 = [], mesh.knots(phase)
+        for tau in (0.25, 0.75):
+            l0, l1, l2 = 2 * (tau - 0.5) * (tau - 1), -4 * tau * (tau - 1), 2 * tau * (tau - 0.5)
+            cols.append(ca.vertcat(_hermite(q[:, k], v[:, k], q[:, k1], v[:, k1], h, tau),
+                                   _hermite(v[:, k], a[:, k], v[:, k1], a[:, k1], h, tau),
+                                   l0 * a[:, k] + l1 * a[:, m] + l2 * a[:, k1]))
+        order = np.arange(2 * N).reshape(2, N).T.ravel()  # interval-major: (k, 1/4), (k, 3/4), ...
+        s = np.column_stack([s0[:-1] + 0.25 * np.diff(s0), s0[:-1] + 0.75 * np.diff(s0)]).ravel()
+        return ca.horzcat(*cols)[:, order.tolist()], s
+
     def boundary(self, problem, var) -> Boundary:
         nq = problem.biped.dims.nq
         first, last = var[f"{problem.phases[0].name}.z"], var[f"{problem.phases[-1].name}.z"]

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from gaitopt.errors import InputError
 from gaitopt.problem.terms import EventContext, NodeContext, bounds_vector
 from gaitopt.transcription.blocks import (
     IMPULSE, IMPULSE_SCALE, V_PLUS, V_PLUS_BOUND, V_PLUS_SCALE, carry_over, integral_block,
@@ -35,6 +36,7 @@ from gaitopt.transcription.compiled import (
 from gaitopt.transcription.elastic import declare_elastic, elastic_block, initial_slacks
 from gaitopt.transcription.ipopt import ACCEPTABLE, IterationRelay, default_blas_threads
 from gaitopt.transcription.layout import Layout
+from gaitopt.transcription.between import BetweenRate
 from gaitopt.transcription.rates import ROW_SCALE, rate_block, rate_outputs, rate_sums
 from gaitopt.transcription.structured import PointBlock, hessian_function, jacobian_function
 
@@ -258,7 +260,7 @@ def _declare_common(problem, layout, elastic: bool) -> list[str]:
     return declare_elastic(problem, layout) if elastic else []
 
 
-def _phase_rows(problem, ip, ps, nph, compile, awaiting, x, var, rows: _Rows, quadratures) -> PointBlock | None:
+def _phase_rows(problem, method, ip, ps, nph, compile, awaiting, x, var, rows: _Rows, quadratures) -> PointBlock | None:
     """Phase ``ip``'s path constraints at its points (one point-major block, with per-term views), its
     integral rows and its rate-sum rows (:mod:`gaitopt.transcription.rates`); the per-point derivative
     pieces if its points are a layout block."""
@@ -284,10 +286,27 @@ def _phase_rows(problem, ip, ps, nph, compile, awaiting, x, var, rows: _Rows, qu
     pb = PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral)
     if rates is not None:
         pb.rate, pb.rate_sizes = rates
-        pb.rate_sum, R = var[rate_block(ps.name)], rate_sums(Y, np.diff(ps.s), pb.rate_sizes)
+        pb.rate_sum = var[rate_block(ps.name)]
+        # through the quarter points too (dt's interpolant, :mod:`gaitopt.transcription.between`); another
+        # method's samples are its own grid, and its rate runs through them (the spline stage of dt's pipeline)
+        if between_points(problem) and hasattr(method, "between"):
+            Zb, sb = method.between(problem, var, ps.name)
+            pb.between = BetweenRate(problem, ps.name, x, Zb, ps.s, sigma, sb, problem.step_fraction(ip, sb), rates[1])
+            R = pb.between.sums(ca.vertcat(ps.Q, ps.V, ps.A))
+        else:
+            R = rate_sums(Y, np.diff(ps.s), pb.rate_sizes)
         quadratures[rate_block(ps.name)] = ca.Function(f"rates_{ps.name}", [x], [R])
-        pb.rate_start = rows.push(f"{ps.name}/rate_sum", (pb.rate_sum - R) / ROW_SCALE, 0.0, 0.0, "equality", structured)
+        pb.rate_start = rows.push(f"{ps.name}/rate_sum", (pb.rate_sum - R) / ROW_SCALE, 0.0, 0.0, "equality",
+                                  structured)
     return pb if structured else None
+
+
+def between_points(problem) -> bool:
+    """Whether the problem's rate terms run through the quarter points (all or none of them do)."""
+    flags = {term.between for term in problem.rates}
+    if len(flags) > 1:
+        raise InputError("rate terms must all run through the quarter points or none of them")
+    return flags == {True}
 
 
 def _event_rows(problem, ectx, var, elastic, elastic_scale, rows: _Rows):
@@ -333,7 +352,7 @@ def transcribe(problem, method, ipopt_options: dict | None = None, compile: bool
         rows.push(name, expr / ca.DM(sc), np.asarray(lo) / sc, np.asarray(hi) / sc, "method")
     awaiting: list = []
     points = [pb for ip, ps in enumerate(samples)
-              if (pb := _phase_rows(problem, ip, ps, len(samples), compile, awaiting, x, var, rows,
+              if (pb := _phase_rows(problem, method, ip, ps, len(samples), compile, awaiting, x, var, rows,
                                     quadratures)) is not None]
     b = method.boundary(problem, var)
     ectx = EventContext(problem.dyn, b.q_end, b.v_end, var[V_PLUS], var[IMPULSE], b.q_start, b.v_start, T_total, speed)

@@ -62,7 +62,7 @@ def point_weights(Y, ds: np.ndarray):
     return ca.horzcat(zero, g) - ca.horzcat(g, zero)
 
 
-def _difference(n: int, m: int) -> ca.DM:
+def difference(n: int, m: int) -> ca.DM:
     """Delta ((n-1) m, n m): rows y_i+1 - y_i for blocks of m values."""
     D = np.zeros((n - 1, n))
     D[np.arange(n - 1), np.arange(n - 1)] = -1.0
@@ -76,7 +76,7 @@ def gauss_newton(JY: list, ds: np.ndarray, sizes: list[int], mu) -> ca.MX:
     n, k, out = len(JY), 0, 0
     for t, m in enumerate(sizes):
         Jbig = ca.diagcat(*[J[k:k + m, :] for J in JY])
-        DJ = ca.mtimes(_difference(n, m), Jbig)
+        DJ = ca.mtimes(difference(n, m), Jbig)
         c = ca.DM(np.repeat(2.0 / ds, m))
         out = out + mu[t] * ca.mtimes(DJ.T, ca.mtimes(ca.diag(c), DJ))
         k += m
@@ -92,4 +92,5 @@ def jacobian_row(JY: list, rho, sizes: list[int]) -> ca.MX:
     return ca.vertcat(*rows)
 
 
-__all__ = ["ROW_SCALE", "rate_block", "rate_outputs", "rate_sums", "point_weights", "gauss_newton", "jacobian_row"]
+__all__ = ["ROW_SCALE", "rate_block", "rate_outputs", "rate_sums", "point_weights", "difference", "gauss_newton",
+           "jacobian_row"]

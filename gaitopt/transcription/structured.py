@@ -42,6 +42,8 @@ class PointBlock:
     rate_sizes: list = field(default_factory=list)
     rate_start: int | None = None
     rate_sum: ca.MX | None = None
+    #: the rate through the quarter points too (:class:`~gaitopt.transcription.between.BetweenRate`), or None
+    between: object = None
 
     def rate_pieces(self, z):
         """(dy/dz at each point, rho (sum ny, n)) of the rate terms at the points' z (nz, n)."""
@@ -71,18 +73,21 @@ def hessian_function(x, p, J, ng, rest, points: list[PointBlock], layout) -> ca.
         lam = ca.reshape(lam_g[pb.path_start:pb.path_start + n * pb.ng], pb.ng, n)
         mu = lam_g[pb.integral_start:pb.integral_start + pb.hess.size1_in(4)] / 1e4
         nu = -ca.mtimes(mu, ca.DM(pb.weights).T)  # (ncost, n): d/dL of the integral rows
+        P, gn, extra = selection(blk, x.numel()), 0, 0
         if pb.rate_start is None:
-            rho, gn = ca.MX(0, n), 0
+            rho = ca.MX(0, n)
         else:  # the rate rows' multipliers: per point (rho), and the points' coupling (Gauss-Newton's term)
             mu_r = -lam_g[pb.rate_start:pb.rate_start + len(pb.rate_sizes)] / ROW_SCALE
-            JY, w = pb.rate_pieces(var[pb.z_block])
-            rho = ca.vertcat(*[mu_r[t] * w[k:k + m_, :] for t, (k, m_) in enumerate(offsets(pb.rate_sizes))])
-            gn = gauss_newton(JY, np.diff(pb.s), pb.rate_sizes, mu_r)
+            if pb.between is not None:  # through the quarter points: their terms in x directly
+                rho, extra = pb.between.hessian_terms(var[pb.z_block], P, mu_r)
+            else:
+                JY, w = pb.rate_pieces(var[pb.z_block])
+                rho = ca.vertcat(*[mu_r[t] * w[k:k + m_, :] for t, (k, m_) in enumerate(offsets(pb.rate_sizes))])
+                gn = gauss_newton(JY, np.diff(pb.s), pb.rate_sizes, mu_r)
         Hn = pb.hess.map(n, "serial")(var[pb.z_block], ca.DM(pb.s).T, ca.DM(pb.sigma).T, lam, nu, rho)
         m = blk.shape[0]
         bd = ca.diagcat(*[Hn[:, i * m:(i + 1) * m] for i in range(n)]) + gn
-        P = selection(blk, x.numel())
-        H = H + ca.mtimes(P.T, ca.mtimes(bd, P))
+        H = H + ca.mtimes(P.T, ca.mtimes(bd, P)) + extra
     return ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(H)], ["x", "p", "lam_f", "lam_g"],
                        ["triu_hess_gamma_x_x"])
 
@@ -112,7 +117,9 @@ def jacobian_function(x, p, gx, rows, rest, points: list[PointBlock], layout) ->
         parts[pb.path_start] = ca.mtimes(ca.diagcat(*[Jg[:, i * m:(i + 1) * m] for i in range(n)]), P)
         wJL = ca.horzcat(*[-pb.weights[i] * JL[:, i * m:(i + 1) * m] for i in range(n)])
         parts[pb.integral_start] = (ca.jacobian(pb.integral, x) + ca.mtimes(wJL, P)) / 1e4
-        if pb.rate_start is not None:
+        if pb.between is not None:
+            parts[pb.rate_start] = (ca.jacobian(pb.rate_sum, x) - pb.between.jacobian_rows(var[pb.z_block], P)) / ROW_SCALE
+        elif pb.rate_start is not None:
             JY, w = pb.rate_pieces(var[pb.z_block])
             parts[pb.rate_start] = (ca.jacobian(pb.rate_sum, x) - ca.mtimes(jacobian_row(JY, w, pb.rate_sizes), P)) / ROW_SCALE
     blocks = [parts[r.start] for r in rows if r.kind != "path-term"]

@@ -13,7 +13,10 @@ RES = repo_root() / "results"
 SMOOTH = {"gait_A_1.00.json": ("A", 0.01, True),
           "gait_B_1.00_tc0.01.json": ("B", 0.01, False), "gait_B_1.00.json": ("B", 0.03, True),
           "gait_B-impactless_1.00_tc0.01.json": ("B-impactless", 0.01, False),
-          "gait_B-impactless_1.00.json": ("B-impactless", 0.03, False)}
+          "gait_B-impactless_1.00.json": ("B-impactless", 0.03, False),
+          # the rate through the quarter points too (--torque-rate-between), each from the file above of its t_c
+          "between/gait_A_1.00.json": ("A", 0.01, True), "between/gait_B_1.00.json": ("B", 0.03, True),
+          "between/gait_B-impactless_1.00.json": ("B-impactless", 0.03, False)}
 
 
 @pytest.mark.parametrize("name", list(SMOOTH))
@@ -22,7 +25,8 @@ def test_smoothed_optimum(name):
     smooth, plain = ResultFile.load(RES / "smooth" / name), ResultFile.load(RES / f"gait_{label}_1.00.json")
     assert smooth.status.value == "optimal" and not smooth.failed
     assert smooth.spec.torque_rate == tc and plain.spec.torque_rate is None
-    assert smooth.spec.replace(torque_rate=None) == plain.spec
+    assert smooth.spec.torque_rate_between == name.startswith("between/")
+    assert smooth.spec.replace(torque_rate=None, torque_rate_between=False) == plain.spec
     assert "torque_rate" in smooth.cost_terms and smooth.cost_terms["torque_rate"] > 0
     tv_s, tv_p = (result_torque_variation(r).max_ratio for r in (smooth, plain))
     assert tv_s < tv_p

@@ -182,3 +182,59 @@ def test_torque_rate_between_is_dts_and_needs_a_rate():
     assert rows[0] == rows[1] and ("flat/rate_sum", 1) in rows[0]
     with pytest.raises(InputError, match="needs a torque rate"):
         gait_a(1.0, torque_rate_between=True)
+
+
+class _Opaque(ca.Callback):
+    """A Function that evaluates and has no derivatives, as a compiled library's External."""
+
+    def __init__(self, f):
+        ca.Callback.__init__(self)
+        self.f = f
+        self.construct(f"{f.name()}_opaque", {})
+
+    def get_n_in(self):
+        return self.f.n_in()
+
+    def get_n_out(self):
+        return self.f.n_out()
+
+    def get_sparsity_in(self, i):
+        return self.f.sparsity_in(i)
+
+    def get_sparsity_out(self, i):
+        return self.f.sparsity_out(i)
+
+    def eval(self, args):
+        return [ca.DM(v) for v in self.f.call(args)]
+
+
+def test_torque_rate_between_with_compiled_derivatives(monkeypatch):
+    """Compiled per-point Functions have no derivatives of their own. The rate through the quarter
+    points must not need them: CasADi differentiates g itself (for its multipliers), and the first
+    version of these rows failed there once the compiled library was cached. Opaque Functions stand in
+    for the library here; the NLP builds, and its Hessian and Jacobian equal the interpreted ones."""
+    from collections import OrderedDict
+
+    import gaitopt.transcription.nlp as nlp
+
+    keep = []
+
+    def opaque(fns):
+        keep.extend(_Opaque(f) for f in fns)
+        return keep[-len(fns):]
+
+    prob, method = gait_b(1.0, torque_rate=0.05, torque_rate_between=True), HermiteSimpson(4)
+    plain = transcribe(prob, method)
+    monkeypatch.setattr(nlp, "compile_functions", opaque)
+    monkeypatch.setattr(nlp, "_NODE_FUNCTIONS", OrderedDict())
+    fake = transcribe(prob, method, compile=True)
+    assert len(keep) == 2 * 4  # per phase: Jf, Hf, (y, dy/dz), the quarter points' Hessian
+    rng = np.random.default_rng(3)
+    x0 = 0.3 * rng.normal(size=plain.layout.size)
+    for ph in prob.phases:
+        x0[plain.layout.blocks[f"{ph.name}.T"].offset] = 2.0
+    l0 = rng.normal(size=len(plain.lbg))
+    for name, args in (("nlp_hess_l", (x0, 1.0, 1.3, l0)), ("nlp_jac_g", (x0, 1.0))):
+        a, b = (np.array(tp.solver.get_function(name).call(list(args))[-1]) for tp in (plain, fake))
+        assert a.size > 1000
+        assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(a))), name

@@ -28,19 +28,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from gaitopt.problem.terms import NodeContext
-from gaitopt.transcription.rates import difference, point_weights, rate_outputs, rate_sums
-
-
-def rate_functions(problem, phase: str) -> tuple[ca.Function, ca.Function]:
-    """SX Functions of one sample: z = (q, v, a), s, sigma -> (y, dy/dz), and z, s, sigma, rho ->
-    d2(rho' y)/dz2 (the quarter points' own Hessian)."""
-    nq = problem.biped.dims.nq
-    z, s, sigma = ca.SX.sym("z", 3 * nq), ca.SX.sym("s"), ca.SX.sym("sigma")
-    y, _ = rate_outputs(problem, NodeContext(problem.dyn, z[:nq], z[nq:2 * nq], z[2 * nq:], s, sigma))
-    rho = ca.SX.sym("rho", y.numel())
-    return (ca.Function(f"between_y_{phase}", [z, s, sigma], [y, ca.jacobian(y, z)]),
-            ca.Function(f"between_hess_{phase}", [z, s, sigma, rho], [ca.hessian(ca.dot(rho, y), z)[0]]))
+from gaitopt.transcription.rates import difference, point_weights, rate_sums
 
 
 def interleave(points: list, quarters: list) -> list:
@@ -50,12 +38,16 @@ def interleave(points: list, quarters: list) -> list:
 
 
 class BetweenRate:
-    """One structured phase's rate sums through its quarter points. ``Zb`` (nz, 2N) the quarter points'
-    z as expressions of the NLP's x, ``s``/``sigma`` the points' phase and step times (2N+1,),
-    ``sb``/``sigmab`` the quarter points' (2N,), ``sizes`` each term's size of y."""
+    """One structured phase's rate sums through its quarter points. ``y``: the per-sample Function
+    z = (q, v, a), s, sigma -> (y, dy/dz); ``hess``: z, s, sigma, rho -> d2(rho' y)/dz2 (both from
+    :func:`~gaitopt.transcription.nlp.node_function`, compiled where its derivatives are); ``value``:
+    z, s, sigma -> y, in SX (the rows' values, which CasADi differentiates for its multipliers); ``Zb``
+    (nz, 2N) the quarter points' z as expressions of the NLP's x, ``s``/``sigma`` the points' phase and
+    step times (2N+1,), ``sb``/``sigmab`` the quarter points' (2N,), ``sizes`` each term's size of y."""
 
-    def __init__(self, problem, phase: str, x, Zb, s, sigma, sb, sigmab, sizes: list[int]):
-        self.y, self.hess = rate_functions(problem, phase)
+    def __init__(self, y: ca.Function, hess: ca.Function, value: ca.Function, x, Zb, s, sigma, sb, sigmab,
+                 sizes: list[int]):
+        self.y, self.hess, self.value = y, hess, value
         self.x, self.Zb, self.sizes = x, Zb, list(sizes)
         self.s, self.sigma, self.sb, self.sigmab = (np.asarray(a, dtype=float) for a in (s, sigma, sb, sigmab))
         self.ds = np.diff(interleave(list(self.s), list(self.sb)))
@@ -72,9 +64,12 @@ class BetweenRate:
         J = interleave([Jp[:, i * nz:(i + 1) * nz] for i in range(n)], [Jq[:, i * nz:(i + 1) * nz] for i in range(nb)])
         return Y, J
 
-    def sums(self, Z):
-        """R_k (nterms, 1) through the 4N+1 samples."""
-        return rate_sums(self._samples(Z)[0], self.ds, self.sizes)
+    def sums(self, Y):
+        """R_k (nterms, 1) through the 4N+1 samples, from the points' y (sum ny, 2N+1)."""
+        nb = self.Zb.shape[1]
+        Yq = self.value.map(nb, "serial")(self.Zb, ca.DM(self.sb).T, ca.DM(self.sigmab).T)
+        Y4 = ca.horzcat(*interleave([Y[:, i] for i in range(Y.shape[1])], [Yq[:, i] for i in range(nb)]))
+        return rate_sums(Y4, self.ds, self.sizes)
 
     def _jd(self, J, P):
         """J_j D_j (sum ny, nx) per sample, in time order (P: the points' selection, z = P x)."""
@@ -119,4 +114,4 @@ class BetweenRate:
         return rho[:, 0::2], H
 
 
-__all__ = ["BetweenRate", "interleave", "rate_functions"]
+__all__ = ["BetweenRate", "interleave"]

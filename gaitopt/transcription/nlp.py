@@ -167,7 +167,8 @@ def node_function(problem, phase_name: str, compile: bool | str = False, awaitin
     """Per-point Function z = (q, v, a) (3 nq,), s, sigma -> (g scaled, L per cost term, y of the rate
     terms), its Jacobian and Hessian Functions (compiled to C if ``compile`` is True, or AUTO and cached,
     see :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point,
-    and with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y), else None. With AUTO
+    and with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y, and for rates through
+    the quarter points the Function z, s, sigma, rho -> d2(rho' y)/dz2, else None), else None. With AUTO
     and the library not cached yet, its path is appended to ``awaiting``. Built once per problem
     structure and phase (:data:`NODE_FUNCTIONS_KEPT` kept); with AUTO built again once the awaited library
     has appeared."""
@@ -217,13 +218,19 @@ def _node_function(problem, phase_name: str, compile: bool | str, awaiting: list
     fns = [Jf, Hf]
     if ysizes:  # y and its Jacobian alone: what the rate rows' derivatives need, not the path rows' too
         fns.append(ca.Function(f"node_rate_{phase_name}", [z, s, sigma], [y, ca.jacobian(y, z)]))
+    between = bool(ysizes) and between_points(problem)
+    if between:  # the quarter points' own Hessian of rho' y (:mod:`gaitopt.transcription.between`)
+        fns.append(ca.Function(f"node_rate_hess_{phase_name}", [z, s, sigma, rho], [ca.hessian(ca.dot(rho, y), z)[0]]))
     if compile == AUTO:
         fns, pending = cached_or_background(fns)
         if pending is not None:
             awaiting.append(pending)
     elif compile:
         fns = compile_functions(fns)
-    rates = (fns[2], ysizes) if ysizes else None
+    # through the quarter points: their derivatives' Functions, and y alone as SX for the rows' values
+    # (CasADi differentiates g itself for its multipliers, which a compiled Function does not allow)
+    extra = (fns[3], ca.Function(f"node_y_{phase_name}", [z, s, sigma], [y])) if between else None
+    rates = (fns[2], ysizes, extra) if ysizes else None
     return F, (fns[0], fns[1]), blocks, np.concatenate(lb), np.concatenate(ub), rates
 
 
@@ -285,14 +292,15 @@ def _phase_rows(problem, method, ip, ps, nph, compile, awaiting, x, var, rows: _
     istart = rows.push(f"{ps.name}/integral", (integral - quad) / 1e4, 0.0, 0.0, "equality", structured)
     pb = PointBlock(Jf, Hf, ps.z_block, ps.s, sigma, start, n, ng, istart, ps.weights, integral)
     if rates is not None:
-        pb.rate, pb.rate_sizes = rates
+        pb.rate, pb.rate_sizes, between = rates
         pb.rate_sum = var[rate_block(ps.name)]
         # through the quarter points too (dt's interpolant, :mod:`gaitopt.transcription.between`); another
         # method's samples are its own grid, and its rate runs through them (the spline stage of dt's pipeline)
-        if between_points(problem) and hasattr(method, "between"):
+        if between is not None and hasattr(method, "between"):
             Zb, sb = method.between(problem, var, ps.name)
-            pb.between = BetweenRate(problem, ps.name, x, Zb, ps.s, sigma, sb, problem.step_fraction(ip, sb), rates[1])
-            R = pb.between.sums(ca.vertcat(ps.Q, ps.V, ps.A))
+            pb.between = BetweenRate(pb.rate, *between, x, Zb, ps.s, sigma, sb, problem.step_fraction(ip, sb),
+                                     pb.rate_sizes)
+            R = pb.between.sums(Y)
         else:
             R = rate_sums(Y, np.diff(ps.s), pb.rate_sizes)
         quadratures[rate_block(ps.name)] = ca.Function(f"rates_{ps.name}", [x], [R])

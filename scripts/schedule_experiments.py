@@ -312,7 +312,8 @@ def cold_scaling_case(job) -> dict:
 
 
 #: continuation's variants compared by ``continuation``: (the mesh, whether the stage starts from the source's
-#: multipliers, the first stage's own Ipopt options)
+#: multipliers, the first stage's own Ipopt options[, the refinements' own Ipopt options, by default the
+#: pipeline's REFINE_STAGE_OPTIONS])
 CONTINUATION_VARIANTS = {
     "base mesh (the sweep's)": ("base", False, ()),
     "base mesh + mu_init 1e-5": ("base", False, (("ipopt.mu_init", 1e-5),)),
@@ -322,6 +323,8 @@ CONTINUATION_VARIANTS = {
     "source's mesh + duals + pushes 1e-6": ("source", True, (("ipopt.warm_start_bound_push", 1e-6),
                                                              ("ipopt.warm_start_mult_bound_push", 1e-6),
                                                              ("ipopt.mu_init", 1e-6))),
+    "refinements at mu_init 1e-4 (before 2026-12-25)": ("base", False, (), (("ipopt.mu_init", 1e-4),)),
+    "refinements at mu_init 1e-5": ("base", False, (), (("ipopt.mu_init", 1e-5),)),
 }
 
 
@@ -334,7 +337,7 @@ def continuation_case(job) -> dict:
     from gaitopt.provenance import repo_root
     from gaitopt.result import ResultFile
     from gaitopt.solve.outcome import StartKind
-    from gaitopt.solve.pipeline import Schedule, default_pipeline, solve_gait
+    from gaitopt.solve.pipeline import REFINE_STAGE_OPTIONS, Schedule, default_pipeline, solve_gait
     from gaitopt.solve.reuse import NLPCache
     from gaitopt.solve.stage import SolveContext
     from gaitopt.solve.steps import RefineOnFailure, Solve
@@ -353,16 +356,19 @@ def continuation_case(job) -> dict:
     seed.stages = []
     base = default_pipeline(tgt, Schedule(nodes=10, grade=2, refine=6), seed)
     for name in names:
-        mesh, duals, opts = CONTINUATION_VARIANTS[name]
+        mesh, duals, opts, *refine_opts = CONTINUATION_VARIANTS[name]
         ctx.dual_warm = duals
         spec = base.step.method if mesh == "base" else again.method
-        pipeline = RefineOnFailure(Solve(spec, StartKind.GUESS, ipopt=opts), 6)
-        assert mesh != "base" or opts or pipeline == base  # the sweep's own continuation, step for step
+        pipeline = RefineOnFailure(Solve(spec, StartKind.GUESS, ipopt=opts), 6,
+                                   ipopt=refine_opts[0] if refine_opts else REFINE_STAGE_OPTIONS)
+        assert mesh != "base" or opts or refine_opts or pipeline == base  # the sweep's own continuation
         t0 = time.perf_counter()
         out = solve_gait(tgt, pipeline, guess=seed, context=ctx)
         row = _row(name, out, t0)
         row.update(stages=len(out.stages), total_iterations=sum(st.result.iterations for st in out.stages),
-                   first=out.stages[0].result.iterations, duals=out.stages[0].duals)
+                   first=out.stages[0].result.iterations, duals=out.stages[0].duals,
+                   refinement_iterations=sum(st.result.iterations for st in out.stages[1:]),
+                   refinement_wall=sum(st.result.wall_time for st in out.stages[1:]))
         rows.append(row)
     ctx.close()
     return {"case": f"{gait} {source} -> {target} m/s", "rows": rows}

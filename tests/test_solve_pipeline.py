@@ -10,7 +10,9 @@ from gaitopt.errors import InputError
 from gaitopt.problem import gait_a, gait_b
 from gaitopt.problem.gait import flat_foot_sibling, with_impact
 from gaitopt.solve.outcome import StartKind, Status
-from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, FINE_STAGE_OPTIONS, TOE_GRADE, TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes, toe_branches,
+from gaitopt.solve.pipeline import (COLD_MU_INITS, FINE_MAX_ITER, FINE_STAGE_OPTIONS, REFINE_STAGE_OPTIONS, TOE_GRADE,
+                                    TOE_GRADED_MAX_ITER, TOE_REFINES, TOE_RISES, Schedule, as_is, coarse_nodes,
+                                    toe_branches,
                                     default_pipeline, same_motion, solve_gait)
 from gaitopt.solve.stage import SolveContext
 from gaitopt.solve.steps import FirstUsable, FromGait, MultiStart, RefineOnFailure, Retime, Solve, converged
@@ -28,6 +30,7 @@ def test_gait_a_is_two_branches_from_cold_starts_on_a_nested_coarse_mesh(problem
     assert (coarse_nodes(20), coarse_nodes(16), coarse_nodes(14), coarse_nodes(10)) == (10, 8, 14, 10)
     p = default_pipeline(a, Schedule(nodes=20))
     assert isinstance(p, RefineOnFailure) and p.times == 1 and p.strategy == "local"
+    assert p.ipopt == REFINE_STAGE_OPTIONS == (("ipopt.mu_init", 1e-6),)  # a refinement starts near its optimum
     assert isinstance(p.step, MultiStart) and len(p.step.branches) == 2
     for branch, mu in zip(p.step.branches, COLD_MU_INITS):
         cold, fine = branch.steps
@@ -54,6 +57,7 @@ def test_gait_b_starts_from_gait_a_by_two_toe_rotations_and_the_impactless_gait_
         assert isinstance(first, FirstUsable) and first.accept is converged
         for refined, grade, cap in zip(first.branches, (TOE_GRADE, 0), (TOE_GRADED_MAX_ITER, None)):
             assert isinstance(refined, RefineOnFailure) and (refined.times, refined.strategy) == (TOE_REFINES, "local")
+            assert refined.ipopt == REFINE_STAGE_OPTIONS
             [st] = refined.step.steps
             assert (st.method.nodes, st.method.grade, st.start) == (10, grade, StartKind.OTHER_GAIT)
             assert dict(st.ipopt).get("ipopt.max_iter") == cap
@@ -122,3 +126,28 @@ def test_two_cold_starts_keep_the_better_verified_optimum(problems):
     assert par.status is Status.OPTIMAL
     assert par.cost == pytest.approx(serial.cost, rel=1e-9)  # the same NLPs from the same guesses
     assert [s.result.iterations for s in par.stages] == [s.result.iterations for s in serial.stages]
+
+
+def test_refinement_stages_get_their_own_ipopt_options(monkeypatch):
+    """RefineOnFailure hands its ``ipopt`` options to every refined stage (and only to those)."""
+    from types import SimpleNamespace
+
+    import gaitopt.solve.refine as refine
+    import gaitopt.solve.steps as steps
+
+    failed = SimpleNamespace(status=Status.VERIFICATION_FAILED, method=MethodSpec("dt", 10))
+    calls = []
+
+    def stage(problem, spec, guess, start, ctx, ipopt=None, warm_options=None):
+        calls.append((start, ipopt))
+        return failed if len(calls) < 2 else SimpleNamespace(status=Status.OPTIMAL, method=spec)
+
+    class First:
+        def run(self, problem, previous, ctx):
+            return failed
+
+    monkeypatch.setattr(steps, "solve_stage", stage)
+    monkeypatch.setattr(refine, "refined_spec", lambda out, strategy: MethodSpec("dt", 12))
+    out = RefineOnFailure(First(), 3, ipopt=REFINE_STAGE_OPTIONS).run(None, None, SolveContext())
+    assert out.status is Status.OPTIMAL and out.method == MethodSpec("dt", 12)
+    assert calls == [(StartKind.PREVIOUS, dict(REFINE_STAGE_OPTIONS))] * 2

@@ -147,6 +147,16 @@ FINE_MAX_ITER = 600
 FINE_STAGE_OPTIONS = (("ipopt.mu_init", 1e-5),)
 
 
+#: a local refinement's own Ipopt settings (over the warm start's): its start, the previous optimum on the
+#: mesh with its failing intervals split, is nearly optimal, so the barrier starts at 1e-6 instead of
+#: 1e-4. Measured on 12 continuation steps of the committed sweep, each followed by up to 6 refinements
+#: (A, B and impactless B from 0.4, 0.8, 1.2, 1.6 m/s to 0.2 m/s faster; ``scripts/schedule_experiments.py
+#: continuation``): the refinements took 850 iterations and 69 s of solve against 1168 and 133 s (1e-5:
+#: 1046 and 104 s), all 12 verified, the same optima but A at 1.4 m/s (0.18 % cheaper) and impactless B at
+#: 1.8 m/s (0.07 % dearer)
+REFINE_STAGE_OPTIONS = (("ipopt.mu_init", 1e-6),)
+
+
 def fine_stage(schedule: Schedule, cap: bool) -> Solve:
     """dt at the schedule's mesh from the previous (coarse) optimum, with FINE_STAGE_OPTIONS; ``cap``: at
     most FINE_MAX_ITER iterations (a multi-start branch)."""
@@ -191,8 +201,9 @@ def coarse_then_fine(schedule: Schedule, start: StartKind, coarse: int | None = 
         graded = Solve(MethodSpec("dt", coarse, max(schedule.grade, TOE_GRADE)), start,
                        ipopt=(("ipopt.max_iter", TOE_GRADED_MAX_ITER),))
         uniform = Solve(schedule.dt(coarse), start)
-        return FirstUsable(tuple(RefineOnFailure(Sequence((st,)), TOE_REFINES if refine else 0, "local")
-                                 for st in (graded, uniform)), accept=converged)
+        return FirstUsable(tuple(RefineOnFailure(Sequence((st,)), TOE_REFINES if refine else 0, "local",
+                                                 REFINE_STAGE_OPTIONS) for st in (graded, uniform)),
+                           accept=converged)
     steps = [Solve(schedule.dt(coarse), start)]
     if coarse < schedule.nodes:
         steps.append(fine_stage(schedule, cap))
@@ -294,7 +305,7 @@ def default_pipeline(problem: "GaitProblem", schedule: Schedule = Schedule(), gu
         body = _toe_gait_from_flat(problem, schedule)
     else:
         body = _flat_foot_pipeline(schedule)
-    return RefineOnFailure(body, refine, schedule.refine_strategy) if refine else body
+    return RefineOnFailure(body, refine, schedule.refine_strategy, REFINE_STAGE_OPTIONS) if refine else body
 
 
 def solve_gait(problem: "GaitProblem", pipeline=None, guess=None, context: SolveContext | None = None) -> Outcome:

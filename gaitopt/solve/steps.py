@@ -194,11 +194,13 @@ class RefineOnFailure:
     """After ``step``: while its optimum converged but failed the fine-grid verification, re-solve warm on
     a refined mesh, at most ``times`` times. ``strategy``: "local" splits only the intervals where a
     constraint fails (:func:`gaitopt.solve.refine.refined_mesh`), "double" doubles every phase's
-    intervals. The spline method's grid is not refined (its parameters do not grow with it)."""
+    intervals. The spline method's grid is not refined (its parameters do not grow with it). ``ipopt``:
+    the refined stages' own Ipopt options, as (name, value) pairs (over the warm start's)."""
 
     step: "Step"
     times: int = 1
     strategy: str = "local"
+    ipopt: tuple = ()
 
     def run(self, problem, previous, ctx: SolveContext) -> Outcome:
         from gaitopt.solve.refine import refined_spec
@@ -210,7 +212,7 @@ class RefineOnFailure:
             spec = refined_spec(out, self.strategy)
             if spec is None:
                 break
-            out = solve_stage(problem, spec, out, StartKind.PREVIOUS, ctx)
+            out = solve_stage(problem, spec, out, StartKind.PREVIOUS, ctx, ipopt=dict(self.ipopt))
         return out
 
 

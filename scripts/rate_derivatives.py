@@ -11,6 +11,7 @@ milliseconds of one evaluation of the Lagrangian's Hessian and of the constraint
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 import numpy as np
@@ -34,6 +35,10 @@ def main(argv=None) -> int:
     ap.add_argument("--nodes", type=int, default=20, help="intervals per phase")
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args(argv)
+    if not 2 <= args.nodes <= 200 or not 1 <= args.repeat <= 1000:
+        print(f"rate_derivatives: error: --nodes must be 2 to 200 and --repeat 1 to 1000, got {args.nodes} and "
+              f"{args.repeat}", file=sys.stderr)
+        return 2
     gait = gait_a if args.gait == "A" else gait_b
     variants = [("no rate", {}), ("rate on the points", {"torque_rate": 0.01}),
                 ("rate through the quarter points", {"torque_rate": 0.01, "torque_rate_between": True})]

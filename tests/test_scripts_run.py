@@ -98,3 +98,14 @@ def test_toe_drift_sensitivity_prints_toe_gaits_only_and_refuses_a_missing_file(
     assert plan_mm <= 1.0 and plan_mm < min(mass_mm, com_mm)  # the plan drifts less than the model is sure of
     assert script("toe_drift_sensitivity").main([str(tmp_path / "none.json")]) == 2
     assert capsys.readouterr().err.strip().startswith("error: ")
+
+
+def test_rate_derivatives_prints_its_three_variants_and_refuses_bad_input(script, capsys):
+    assert script("rate_derivatives").main(["--gait", "A", "--nodes", "2", "--repeat", "1"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ") and "---" not in line]
+    assert [r.split(" | ")[0] for r in rows[1:]] == ["| no rate", "| rate on the points",
+                                                     "| rate through the quarter points"]
+    assert all(float(r.split(" | ")[1]) > 0 for r in rows[1:])
+    assert script("rate_derivatives").main(["--nodes", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("rate_derivatives: error:")

@@ -181,7 +181,7 @@ class RateCost:
     ||dGamma/dt||^2 dt, in J's units (N^2.m.s). With ``between`` the sum also runs through the
     interpolant's quarter points of every interval (``--method dt``: t_k + h/4, t_k + 3h/4, between the
     knots and the midpoints), the verification's 4x grid: a bow of fn inside an interval then costs
-    too (:func:`~gaitopt.transcription.rates.between_rate_row`)."""
+    too (:mod:`gaitopt.transcription.between`)."""
 
     name: str
     fn: Callable[[NodeContext], ca.SX]

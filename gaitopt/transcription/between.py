@@ -29,6 +29,7 @@ import casadi as ca
 import numpy as np
 
 from gaitopt.transcription.rates import difference, point_weights, rate_sums
+from gaitopt.transcription.structured import offsets
 
 
 def interleave(points: list, quarters: list) -> list:
@@ -71,9 +72,10 @@ class BetweenRate:
         Y4 = ca.horzcat(*interleave([Y[:, i] for i in range(Y.shape[1])], [Yq[:, i] for i in range(nb)]))
         return rate_sums(Y4, self.ds, self.sizes)
 
-    def _jd(self, J, P):
-        """J_j D_j (sum ny, nx) per sample, in time order (P: the points' selection, z = P x)."""
-        nz, out = P.shape[0] // ((len(J) + 1) // 2), []
+    def _jd(self, J, P, nz: int):
+        """J_j D_j (sum ny, nx) per sample, in time order (P: the points' selection, z = P x; nz: a
+        point's size of z)."""
+        out = []
         for j, Jj in enumerate(J):
             i = j // 2
             D = P[i * nz:(i + 1) * nz, :] if j % 2 == 0 else self.Db[i * nz:(i + 1) * nz, :]
@@ -83,34 +85,25 @@ class BetweenRate:
     def jacobian_rows(self, Z, P):
         """dR_k/dx (nterms, nx)."""
         Y, J = self._samples(Z)
-        rho, JD = point_weights(Y, self.ds), self._jd(J, P)
-        rows, k = [], 0
-        for m in self.sizes:
-            rows.append(sum(ca.mtimes(rho[k:k + m, j].T, JD[j][k:k + m, :]) for j in range(len(JD))))
-            k += m
-        return ca.vertcat(*rows)
+        rho, JD = point_weights(Y, self.ds), self._jd(J, P, Z.shape[0])
+        return ca.vertcat(*[sum(ca.mtimes(rho[k:k + m, j].T, JDj[k:k + m, :]) for j, JDj in enumerate(JD))
+                            for k, m in offsets(self.sizes)])
 
     def hessian_terms(self, Z, P, mu):
         """(the points' rho (sum ny, 2N+1), mu-weighted, for their per-point Hessian; the rest of
         sum_k mu_k d2R_k/dx2 (nx, nx)) with mu the terms' multipliers."""
-        Y, J = self._samples(Z)
-        w, JD = point_weights(Y, self.ds), self._jd(J, P)
-        k, rho = 0, []
-        for t, m in enumerate(self.sizes):
-            rho.append(mu[t] * w[k:k + m, :])
-            k += m
-        rho = ca.vertcat(*rho)
         nb, nz = self.Zb.shape[1], Z.shape[0]
+        Y, J = self._samples(Z)
+        w, JD = point_weights(Y, self.ds), self._jd(J, P, nz)
+        rho = ca.vertcat(*[mu[t] * w[k:k + m, :] for t, (k, m) in enumerate(offsets(self.sizes))])
         rq = rho[:, 1::2]
         Hq = self.hess.map(nb, "serial")(self.Zb, ca.DM(self.sb).T, ca.DM(self.sigmab).T, rq)
         H = ca.mtimes(self.Db.T, ca.mtimes(ca.diagcat(*[Hq[:, i * nz:(i + 1) * nz] for i in range(nb)]), self.Db))
         G = ca.horzcat(*[ca.mtimes(J[2 * i + 1].T, rq[:, i]) for i in range(nb)])
         H = H + self._curvature(self.x, G)
-        k, ns = 0, len(JD)
-        for t, m in enumerate(self.sizes):
-            DJ = ca.mtimes(difference(ns, m), ca.vertcat(*[JDj[k:k + m, :] for JDj in JD]))
+        for t, (k, m) in enumerate(offsets(self.sizes)):
+            DJ = ca.mtimes(difference(len(JD), m), ca.vertcat(*[JDj[k:k + m, :] for JDj in JD]))
             H = H + mu[t] * ca.mtimes(DJ.T, ca.mtimes(ca.diag(ca.DM(np.repeat(2.0 / self.ds, m))), DJ))
-            k += m
         return rho[:, 0::2], H
 
 

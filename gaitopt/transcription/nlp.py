@@ -168,7 +168,8 @@ def node_function(problem, phase_name: str, compile: bool | str = False, awaitin
     terms), its Jacobian and Hessian Functions (compiled to C if ``compile`` is True, or AUTO and cached,
     see :mod:`gaitopt.transcription.compiled`), the term blocks within g, the scaled bounds of one point,
     and with rate terms (Function z, s, sigma -> (y, dy/dz), each term's size of y, and for rates through
-    the quarter points the Function z, s, sigma, rho -> d2(rho' y)/dz2, else None), else None. With AUTO
+    the quarter points the pair of Functions z, s, sigma, rho -> d2(rho' y)/dz2 and z, s, sigma -> y in SX,
+    else None), else None. With AUTO
     and the library not cached yet, its path is appended to ``awaiting``. Built once per problem
     structure and phase (:data:`NODE_FUNCTIONS_KEPT` kept); with AUTO built again once the awaited library
     has appeared."""
